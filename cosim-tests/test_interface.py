@@ -1,0 +1,278 @@
+"""The FMI 2.0 interface through fmpy's FMU2Slave: misuse, the call sequence, state
+snapshots, feedthrough, time, logging and many instances at once."""
+
+import ctypes
+import os
+import threading
+
+import numpy as np
+import pytest
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import fmi2Error, fmi2LastSuccessfulTime, fmi2Terminated
+
+from conftest import NAMES
+
+
+def errors(r):
+    return [m for status, _, m in r.messages if status >= fmi2Error]
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_wrong_guid_gives_null_and_a_message(raw, name):
+    r = raw(name, guid="{00000000-0000-0000-0000-000000000000}")
+    with pytest.raises(Exception, match="Failed to instantiate"):
+        r.instantiate()
+    assert any("Expected GUID" in m and "00000000-0000" in m for m in errors(r)), r.messages
+
+
+def test_types_platform_and_version(raw):
+    r = raw("FdiMitigation")
+    assert r.slave.getTypesPlatform() == "default"
+    assert r.slave.getVersion() == "2.0"
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_do_step_before_initialisation_is_a_call_sequence_error(raw, name):
+    r = raw(name).instantiate()
+    with pytest.raises(FMICallException) as e:
+        r.slave.doStep(0.0, 0.05)
+    assert e.value.status == fmi2Error
+    assert any("fmi2DoStep must not be called in state Instantiated" in m for m in errors(r)), r.messages
+
+
+def test_unknown_value_reference_is_named(raw):
+    r = raw("FdiMitigation").instantiate().initialize()
+    with pytest.raises(FMICallException):
+        r.slave.getReal([4242])
+    assert any("Unknown value reference 4242" in m for m in errors(r)), r.messages
+
+
+def test_setting_an_output_is_refused(raw):
+    r = raw("FdiMitigation").instantiate().initialize()
+    with pytest.raises(FMICallException):
+        r.slave.setReal([r.vr["y_corrected"]], [1.0])
+    assert any("'y_corrected'" in m and "output" in m for m in errors(r)), r.messages
+
+
+@pytest.mark.parametrize("name, variable", [("FdiMitigation", "sample_period"), ("RobotFormation", "sample_period"), ("AttackSource", "sample_period")])
+@pytest.mark.parametrize("value", [0.0, -0.05, float("nan")])
+def test_bad_sample_period_is_an_error_with_a_message(raw, name, variable, value):
+    r = raw(name).instantiate()
+    r.slave.setupExperiment(startTime=0.0)
+    with pytest.raises(FMICallException):
+        r.slave.setReal([r.vr[variable]], [value])
+    text = "\n".join(errors(r))
+    assert "sample_period" in text and ("must be > 0" in text or "must be finite" in text), text
+
+
+def test_nan_parameter_is_an_error(raw):
+    r = raw("FdiMitigation").instantiate()
+    with pytest.raises(FMICallException):
+        r.slave.setReal([r.vr["cusum_threshold"]], [float("nan")])
+    assert any("cusum_threshold" in m and "finite" in m for m in errors(r))
+
+
+def test_fixed_parameter_cannot_change_after_initialisation(raw):
+    r = raw("FdiMitigation").instantiate().initialize()
+    with pytest.raises(FMICallException):
+        r.slave.setReal([r.vr["sample_period"]], [0.1])
+    assert any("fixed parameter" in m for m in errors(r))
+
+
+def test_unknown_enumeration_value_lists_the_kinds(raw):
+    r = raw("AttackSource").instantiate()
+    with pytest.raises(FMICallException):
+        r.slave.setInteger([r.vr["kind"]], [42])
+    assert any("3=chirp" in m for m in errors(r)), r.messages
+
+
+def test_communication_point_mismatch_gives_expected_and_actual(raw):
+    r = raw("AttackSource").instantiate().initialize()
+    r.slave.doStep(0.0, 0.05)
+    with pytest.raises(FMICallException):
+        r.slave.doStep(0.2, 0.05)
+    assert any("Expected currentCommunicationPoint = 0.05 but was 0.2" in m for m in errors(r)), r.messages
+
+
+@pytest.mark.parametrize("h", [0.0, -0.05])
+def test_non_positive_step_is_rejected(raw, h):
+    r = raw("FdiMitigation").instantiate().initialize()
+    with pytest.raises(FMICallException):
+        r.slave.doStep(0.0, h)
+    assert any("Expected communicationStepSize > 0" in m for m in errors(r))
+
+
+def test_stop_time_is_honoured_only_when_defined(raw):
+    r = raw("AttackSource").instantiate().initialize(stop=0.1)
+    r.slave.doStep(0.0, 0.1)
+    with pytest.raises(FMICallException):
+        r.slave.doStep(0.1, 0.05)
+    assert any("past stopTime = 0.1" in m for m in errors(r))
+    # stopTimeDefined = false: the value is ignored.
+    r2 = raw("AttackSource").instantiate()
+    r2.slave.fmi2SetupExperiment(r2.slave.component, 0, 0.0, 0.0, 0, 0.1)
+    r2.slave.enterInitializationMode()
+    r2.slave.exitInitializationMode()
+    r2.slave.doStep(0.0, 1.0)
+
+
+def test_time_is_readable_and_status_queries_answer(raw):
+    r = raw("RobotFormation").instantiate().initialize(start=2.0)
+    assert r.slave.getReal([0]) == [2.0]
+    r.slave.doStep(2.0, 0.25)
+    assert r.slave.getReal([0]) == [2.25]
+    assert r.slave.getRealStatus(fmi2LastSuccessfulTime) == 2.25
+    assert r.slave.getBooleanStatus(fmi2Terminated) is False
+
+
+def test_feedthrough_without_do_step(raw):
+    r = raw("AttackSource").instantiate().initialize(parameters={"kind": 1, "amplitude": 0.5, "t_start": 0.0})
+    r.slave.setReal([r.vr["y"]], [2.0])
+    assert r.slave.getReal([r.vr["y_attacked"]]) == [2.5]
+    r.slave.setReal([r.vr["y"]], [3.0])
+    assert r.slave.getReal([r.vr["y_attacked"]]) == [3.5]
+    m = raw("FdiMitigation").instantiate().initialize()
+    m.slave.setReal([m.vr["y_measured"]], [1.25])
+    assert m.slave.getReal([m.vr["y_corrected"]]) == [1.25]
+
+
+def test_nan_measurement_raises_the_alarm_and_no_nan_comes_out(raw):
+    m = raw("FdiMitigation").instantiate().initialize()
+    y, yc, al = m.vr["y_measured"], m.vr["y_corrected"], m.vr["alarm"]
+    for k in range(60):
+        m.slave.setReal([y], [0.1 * k])
+        m.slave.doStep(0.05 * k, 0.05)
+    for bad in (float("nan"), float("inf"), -float("inf")):
+        m.slave.setReal([y], [bad])
+        out = m.slave.getReal([yc])[0]
+        assert np.isfinite(out) and abs(out - 6.0) < 0.05
+        assert m.slave.getBoolean([al]) == [True]
+
+
+def drive(slave, vr_in, values, t0=0.0, h=0.05):
+    for k, v in enumerate(values):
+        slave.setReal([vr_in], [v])
+        slave.doStep(t0 + k * h, h)
+
+
+@pytest.mark.parametrize("serialize", [False, True])
+def test_fmu_state_round_trip_is_exact(raw, serialize):
+    m = raw("FdiMitigation").instantiate().initialize()
+    y, yc = m.vr["y_measured"], m.vr["y_corrected"]
+    rng = np.random.default_rng(0)
+    signal = np.cumsum(rng.standard_normal(200)) * 0.05
+    signal[150:170] += 3.0  # an attack inside the compared stretch
+    drive(m.slave, y, signal[:100])
+    state = m.slave.getFMUstate()
+    if serialize:
+        blob = m.slave.serializeFMUstate(state)
+        m.slave.freeFMUstate(state)
+        state = m.slave.deSerializeFMUstate(blob)
+
+    def rest():
+        out = []
+        for k, v in enumerate(signal[100:], start=100):
+            m.slave.setReal([y], [v])
+            out.append(m.slave.getReal([yc])[0])
+            m.slave.doStep(k * 0.05, 0.05)
+        return out
+
+    first = rest()
+    m.slave.setFMUstate(state)
+    assert m.slave.getReal([0]) == [pytest.approx(100 * 0.05)]
+    second = rest()
+    assert first == second
+    m.slave.freeFMUstate(state)
+
+
+def test_state_of_another_fmu_is_refused(raw):
+    a = raw("AttackSource").instantiate().initialize()
+    m = raw("FdiMitigation").instantiate().initialize()
+    blob = a.slave.serializeFMUstate(a.slave.getFMUstate())
+    with pytest.raises(FMICallException):
+        m.slave.deSerializeFMUstate(blob)
+    assert any("GUID" in msg or "header" in msg for msg in errors(m))
+
+
+def test_reset_returns_to_the_start_values(raw):
+    m = raw("FdiMitigation").instantiate().initialize(parameters={"ar_order": 3})
+    drive(m.slave, m.vr["y_measured"], [0.0, 1.0, 2.0])
+    m.slave.reset()
+    m.initialize()
+    assert m.slave.getInteger([m.vr["ar_order"]]) == [2]
+    assert m.slave.getReal([0]) == [0.0]
+
+
+def test_event_messages_go_through_the_logger(raw):
+    m = raw("FdiMitigation").instantiate(logging_on=True).initialize()
+    signal = [0.01 * k for k in range(80)]
+    signal[60] += 5.0
+    drive(m.slave, m.vr["y_measured"], signal)
+    assert any(cat == "logEvents" and "Alarm raised at t = 3" in msg for _, cat, msg in m.messages), m.messages
+
+
+def test_unknown_log_category_is_an_error(raw):
+    m = raw("FdiMitigation").instantiate()
+    with pytest.raises(FMICallException):
+        m.slave.setDebugLogging(True, ["logNonsense"])
+    assert any("logNonsense" in msg for msg in errors(m))
+
+
+def test_many_instances_in_threads_agree(raw):
+    signal = np.sin(np.arange(300) * 0.1) + np.where((np.arange(300) > 100) & (np.arange(300) < 150), 2.0, 0.0)
+    results = {}
+
+    def work(i):
+        m = raw("FdiMitigation", instance_name=f"m{i}").instantiate().initialize()
+        out = []
+        for k, v in enumerate(signal):
+            m.slave.setReal([m.vr["y_measured"]], [v])
+            out.append(m.slave.getReal([m.vr["y_corrected"]])[0])
+            m.slave.doStep(k * 0.05, 0.05)
+        results[i] = out
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(8)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert len(results) == 8
+    assert all(results[i] == results[0] for i in results)
+
+
+@pytest.mark.parametrize(
+    "location",
+    [None, b"", b"file:///tmp/x%20y/resources", b"file:/tmp/res/", b"file://localhost/tmp/res"],
+)
+def test_resource_locations_are_accepted(raw, location):
+    r = raw("FdiMitigation")
+    s = r.slave
+    c = s.fmi2Instantiate(b"loc", 1, r.md.guid.encode(), location, ctypes.byref(r.callbacks), 0, 0)
+    assert c, r.messages
+    s.fmi2FreeInstance(c)
+
+
+def test_model_exchange_is_refused(raw):
+    r = raw("FdiMitigation")
+    c = r.slave.fmi2Instantiate(b"me", 0, r.md.guid.encode(), None, ctypes.byref(r.callbacks), 0, 0)
+    assert not c
+    assert any("fmi2CoSimulation" in m for m in errors(r))
+
+
+def test_unsupported_functions_answer_error(raw):
+    m = raw("FdiMitigation").instantiate().initialize()
+    with pytest.raises(FMICallException):
+        m.slave.getDirectionalDerivative([m.vr["y_corrected"]], [m.vr["y_measured"]], [1.0])
+    assert any("not supported" in msg for msg in errors(m))
+
+
+def test_free_after_error_and_double_calls_do_not_crash(raw):
+    m = raw("FdiMitigation").instantiate()
+    with pytest.raises(FMICallException):
+        m.slave.exitInitializationMode()
+    # In Error state only getters, reset and free remain allowed.
+    with pytest.raises(FMICallException):
+        m.slave.doStep(0.0, 0.05)
+    m.slave.reset()
+    m.initialize()
+    m.slave.doStep(0.0, 0.05)

@@ -1,0 +1,83 @@
+"""The paper's closed-loop Scenarios I and II (§4.B) through fmpy: RobotFormation,
+AttackSource and FdiMitigation coupled by the master in cosim/scenario.py, with the
+chirp attack (amplitude 4, 0.2 -> 2 Hz over 7 s, from 3 s to 10 s) and 0.02 m sensor noise."""
+
+import numpy as np
+import pytest
+
+from cosim.scenario import Setup, attacked_robot, deviation, formation_error, run
+
+T_STOP_ATTACK = 10.0
+
+
+@pytest.fixture(scope="module")
+def runs(dist):
+    out = {}
+    for sc in (1, 2):
+        out[sc, "clean"] = run(Setup(scenario=sc, attack=False, mitigation=False), dist)
+        out[sc, "attacked"] = run(Setup(scenario=sc, attack=True, mitigation=False), dist)
+        out[sc, "mitigated"] = run(Setup(scenario=sc, attack=True, mitigation=True), dist)
+        out[sc, "mitigation only"] = run(Setup(scenario=sc, attack=False, mitigation=True), dist)
+    return out
+
+
+def rms(x):
+    return float(np.sqrt(np.mean(x**2)))
+
+
+def test_clean_run_settles_into_the_square_along_the_reference(runs):
+    r = runs[1, "clean"]
+    late = r.time >= 12.0
+    assert formation_error(r)[late].max() < 0.1
+    leader_to_reference = np.hypot(*(r.pose[:, 0, :2] - r.reference[:, 0, :]).T)
+    assert leader_to_reference[late].max() < 0.1
+    # it moves along the path towards the destination
+    assert np.hypot(r.pose[-1, 0, 0] - 4.0, r.pose[-1, 0, 1] - 7.0) < np.hypot(40 - 4.0, 45 - 7.0) - 9.0
+
+
+@pytest.mark.parametrize("scenario, threshold", [(1, 1.0), (2, 0.5)])
+def test_unmitigated_chirp_moves_the_attacked_robot(runs, scenario, threshold):
+    d = deviation(runs[scenario, "attacked"], runs[scenario, "clean"], attacked_robot(scenario))
+    assert d.max() > threshold
+
+
+@pytest.mark.parametrize("scenario", [1, 2])
+def test_mitigation_keeps_the_path(runs, scenario):
+    d = deviation(runs[scenario, "mitigated"], runs[scenario, "clean"], attacked_robot(scenario))
+    assert d.max() < 0.15
+    assert rms(d) < 0.05
+
+
+@pytest.mark.parametrize("scenario", [1, 2])
+def test_mitigation_without_attack_changes_little(runs, scenario):
+    d = deviation(runs[scenario, "mitigation only"], runs[scenario, "clean"], attacked_robot(scenario))
+    assert d.max() < 0.05
+
+
+@pytest.mark.parametrize("scenario", [1, 2])
+def test_alarm_covers_the_attack_and_clears_after_it(runs, scenario):
+    r = runs[scenario, "mitigated"]
+    link, t = r.link, r.time
+    alarm = link["alarm"] > 0.5
+    attack_on = np.abs(link["a"]) > 0.5
+    assert alarm[attack_on].all(), "every sample with |a| > 0.5 is flagged"
+    assert not alarm[t < 3.0].any()
+    cleared = t[(t > T_STOP_ATTACK) & ~alarm]
+    assert cleared.size and cleared[0] < T_STOP_ATTACK + 1.5, "alarm clears within 1.5 s of the attack's end"
+    after = t >= cleared[0]
+    assert not alarm[after].any()
+    np.testing.assert_array_equal(link["y_corrected"][after], link["y_attacked"][after])
+
+
+def test_attack_estimate_reconstructs_the_injection(runs):
+    r = runs[2, "mitigated"]
+    window = (r.time >= 3.1) & (r.time < T_STOP_ATTACK)
+    err = r.link["attack_estimate"][window] - r.link["a"][window]
+    assert rms(err) < 0.05
+
+
+def test_runs_are_bit_identical(dist):
+    a = run(Setup(scenario=2), dist)
+    b = run(Setup(scenario=2), dist)
+    np.testing.assert_array_equal(a.pose, b.pose)
+    np.testing.assert_array_equal(a.link["y_corrected"], b.link["y_corrected"])

@@ -1,0 +1,22 @@
+"""A second coupling path: the committed two-FMU system (cosim-tests/ssp/SystemStructure.ssd,
+packaged with the FMUs as dist/AttackMitigation.ssp) run by fmpy.ssp."""
+
+import os
+
+import numpy as np
+from fmpy.ssp.simulation import simulate_ssp
+
+
+def test_ssp_attack_then_mitigation(dist):
+    ramp = lambda t: 0.3 * t  # the genuine signal: a steady motion
+    r = simulate_ssp(os.path.join(dist, "AttackMitigation.ssp"), stop_time=12.0, step_size=0.05, input={"y": ramp})
+    t = r["time"]
+    # fmpy.ssp steps all components, then moves values along the connections: each link adds
+    # one step of delay, so the mitigation sees the attacked signal of the previous step.
+    attack = (t >= 3.2) & (t < 10.0)
+    assert np.abs(r["a"][attack]).max() > 3.5
+    assert r["alarm"][attack].all()
+    truth = 0.3 * (t - 0.1)  # the ramp as it arrives, two steps late
+    assert np.abs(r["y_corrected"][attack] - truth[attack]).max() < 0.05
+    late = t > 11.0
+    assert not r["alarm"][late].any()

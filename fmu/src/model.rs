@@ -1,0 +1,415 @@
+//! The `FdiMitigation` model: one measured signal in, the corrected signal out.
+//!
+//! Sampled-data semantics: one sample every `sample_period` from the start time.
+//! - Setting an input at a communication point that is a sample instant re-evaluates that
+//!   sample against the committed state, and the outputs show the result at once (direct
+//!   feedthrough, no `fmi2DoStep` needed).
+//! - `fmi2DoStep` commits that sample into the state and processes every further sample
+//!   instant inside the step with the inputs held. After it, the outputs show the last
+//!   processed sample until an input is set again (so a master that reads outputs right
+//!   after the step, like fmpy's SSP runner, records the committed samples).
+//! - Setting an input between sample instants changes what the next sample will read,
+//!   not the outputs.
+//!
+//! Estimator: the least-squares AR(p) forecaster (ARX with `aux_rate` when `use_aux_rate`)
+//! behind the residual gate of `fdi_pipeline::estimator`. Stage I and the learned stack
+//! are not wired in yet: `complexity_level` reports 0 (not classified), `confidence` 0,
+//! and `selected_model` the index of the AR forecaster (1).
+
+use fdi_pipeline::estimator::{
+    model_index, Evaluation, GateState, Mitigator, MitigatorConfig, MitigatorState, Mode, Sample,
+};
+use fmi_export::{
+    DefaultExperiment, EnumerationType, Experiment, FmuModel, InstantiateContext, Log, ModelError, ModelInfo,
+    SnapshotReader, SnapshotWriter, Variable,
+};
+
+pub mod vr {
+    pub const SAMPLE_PERIOD: u32 = 1;
+    pub const AR_ORDER: u32 = 2;
+    pub const WINDOW: u32 = 3;
+    pub const USE_AUX_RATE: u32 = 4;
+    pub const MODE: u32 = 5;
+    pub const CUSUM_DRIFT: u32 = 6;
+    pub const CUSUM_THRESHOLD: u32 = 7;
+    pub const JUMP_THRESHOLD: u32 = 8;
+    pub const CLEAR_THRESHOLD: u32 = 9;
+    pub const CLEAR_SAMPLES: u32 = 10;
+    pub const RESIDUAL_FLOOR: u32 = 11;
+    pub const WARMUP: u32 = 12;
+    pub const DRIFT_HORIZON: u32 = 13;
+    pub const Y_MEASURED: u32 = 20;
+    pub const AUX_RATE: u32 = 21;
+    pub const Y_CORRECTED: u32 = 30;
+    pub const ATTACK_ESTIMATE: u32 = 31;
+    pub const ALARM: u32 = 32;
+    pub const COMPLEXITY_LEVEL: u32 = 33;
+    pub const CONFIDENCE: u32 = 34;
+    pub const SELECTED_MODEL: u32 = 35;
+    pub const RESIDUAL_SCORE: u32 = 36;
+}
+
+pub struct FdiMitigation {
+    cfg: MitigatorConfig,
+    sample_period: f64,
+    /// Built at `fmi2ExitInitializationMode`, from the parameters.
+    mitigator: Option<Mitigator>,
+    y: f64,
+    aux: f64,
+    t0: f64,
+    time: f64,
+    /// Samples committed; the next sample instant is `t0 + k·Ts`.
+    k: u64,
+    /// What the outputs show now.
+    current: Outputs,
+    /// Alarm state of the last committed sample, for event messages.
+    last_alarm: bool,
+}
+
+/// The values of the signal outputs.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Outputs {
+    y_corrected: f64,
+    attack_estimate: f64,
+    alarm: bool,
+    score: f64,
+}
+
+impl From<&Evaluation> for Outputs {
+    fn from(e: &Evaluation) -> Self {
+        Outputs {
+            y_corrected: e.output,
+            attack_estimate: e.attack_estimate,
+            alarm: e.alarm,
+            score: e.score,
+        }
+    }
+}
+
+impl FdiMitigation {
+    fn at_sample_instant(&self) -> bool {
+        (self.t0 + self.k as f64 * self.sample_period - self.time).abs()
+            <= 1e-9 * self.sample_period.max(self.time.abs())
+    }
+
+    /// Re-evaluates the outputs after an input changed or time moved.
+    fn refresh(&mut self) {
+        if self.at_sample_instant() {
+            if let Some(m) = self.mitigator.as_mut() {
+                self.current = Outputs::from(&m.evaluate(self.y, self.aux));
+            }
+        }
+    }
+
+    fn mode_code(&self) -> i32 {
+        match self.cfg.mode {
+            Mode::Gated => 0,
+            Mode::Paper => 1,
+        }
+    }
+}
+
+impl FmuModel for FdiMitigation {
+    fn info() -> ModelInfo {
+        ModelInfo {
+            model_name: "FdiMitigation",
+            model_identifier: "FdiMitigation",
+            description: "Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal",
+            default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 15.0, step_size: 0.05 },
+            needs_resources: false,
+            enumerations: vec![EnumerationType {
+                name: "MitigationMode",
+                items: vec![("gated", 0, "trusted history and residual gate (recommended)"), ("paper", 1, "the paper's literal eqs 3.15-3.16: output is always the prediction from the compromised series")],
+            }],
+        }
+    }
+
+    fn variables() -> Vec<Variable> {
+        let d = MitigatorConfig::default();
+        let signal = &[vr::Y_MEASURED, vr::AUX_RATE];
+        vec![
+            Variable::real_parameter("sample_period", vr::SAMPLE_PERIOD, 0.05, "s", "Sampling period Ts of the measured signal: one sample per period"),
+            Variable::integer_parameter("ar_order", vr::AR_ORDER, d.ar.order as i32, "Order p of the least-squares AR forecaster (on increments)").integer_range(Some(0), Some(fdi_pipeline::estimator::MAX_ORDER as i32)),
+            Variable::integer_parameter("window", vr::WINDOW, d.ar.window as i32, "Rows of trusted history the forecaster is fitted on (the paper's window k)").integer_range(Some(1), Some(100_000)),
+            Variable::boolean_parameter("use_aux_rate", vr::USE_AUX_RATE, d.ar.use_aux, "Use aux_rate (the rate of the measured quantity from an independent source, e.g. wheel odometry) as a regressor"),
+            Variable::enum_parameter("mode", vr::MODE, "MitigationMode", 0, "0=gated (trusted history, residual gate), 1=paper (literal eqs 3.15-3.16)"),
+            Variable::real_parameter("cusum_drift", vr::CUSUM_DRIFT, d.gate.drift, "", "CUSUM drift kappa, in residual standard deviations"),
+            Variable::real_parameter("cusum_threshold", vr::CUSUM_THRESHOLD, d.gate.threshold, "", "CUSUM decision threshold h, in residual standard deviations"),
+            Variable::real_parameter("jump_threshold", vr::JUMP_THRESHOLD, d.gate.jump, "", "A single residual beyond this many standard deviations raises the alarm at once"),
+            Variable::real_parameter("clear_threshold", vr::CLEAR_THRESHOLD, d.gate.clear, "", "Consistency band for clearing the alarm, in residual standard deviations"),
+            Variable::integer_parameter("clear_samples", vr::CLEAR_SAMPLES, d.gate.clear_samples as i32, "Consecutive consistent samples that clear the alarm").integer_range(Some(1), Some(100_000)),
+            Variable::real_parameter("residual_floor", vr::RESIDUAL_FLOOR, d.gate.sigma_floor, "", "Lower bound of the residual standard deviation, in signal units"),
+            Variable::real_parameter("drift_horizon", vr::DRIFT_HORIZON, d.gate.drift_horizon, "", "Samples in alarm after which the clearing band has widened by sqrt(2) (allows for the drift of a free-running forecast)"),
+            Variable::integer_parameter("warmup", vr::WARMUP, d.warmup as i32, "Samples before the detector may act").integer_range(Some(0), Some(100_000)),
+            Variable::real_input("y_measured", vr::Y_MEASURED, 0.0, "", "The measurement as received, possibly compromised; NaN or Inf is treated as an untrusted sample"),
+            Variable::real_input("aux_rate", vr::AUX_RATE, 0.0, "", "Rate of the measured quantity from an independent source (per second), used when use_aux_rate"),
+            Variable::real_output("y_corrected", vr::Y_CORRECTED, "", "The corrected measurement: y_measured when trusted, the forecast when not; never NaN").depends_on(signal),
+            Variable::real_output("attack_estimate", vr::ATTACK_ESTIMATE, "", "The injected signal removed, y_measured - y_corrected (0 when trusted or for a non-finite input)").depends_on(signal),
+            Variable::boolean_output("alarm", vr::ALARM, "True while the measurement is not trusted").depends_on(signal),
+            Variable::integer_output("complexity_level", vr::COMPLEXITY_LEVEL, "Stage I complexity level; 0 = not classified (no classifier loaded)"),
+            Variable::real_output("confidence", vr::CONFIDENCE, "", "Top normalised confidence score of the Stage I classifier; 0 while no classifier is loaded"),
+            Variable::integer_output("selected_model", vr::SELECTED_MODEL, "Index of the forecaster in use: 1 = least-squares AR(p)/ARX"),
+            Variable::real_output("residual_score", vr::RESIDUAL_SCORE, "", "Normalised residual (y_measured - forecast) / sigma of the current sample").depends_on(signal),
+        ]
+    }
+
+    fn new(_ctx: &InstantiateContext) -> Result<Self, ModelError> {
+        Ok(FdiMitigation {
+            cfg: MitigatorConfig::default(),
+            sample_period: 0.05,
+            mitigator: None,
+            y: 0.0,
+            aux: 0.0,
+            t0: 0.0,
+            time: 0.0,
+            k: 0,
+            current: Outputs::default(),
+            last_alarm: false,
+        })
+    }
+
+    fn get_real(&self, r: u32) -> f64 {
+        let c = &self.cfg;
+        match r {
+            vr::SAMPLE_PERIOD => self.sample_period,
+            vr::CUSUM_DRIFT => c.gate.drift,
+            vr::CUSUM_THRESHOLD => c.gate.threshold,
+            vr::JUMP_THRESHOLD => c.gate.jump,
+            vr::CLEAR_THRESHOLD => c.gate.clear,
+            vr::RESIDUAL_FLOOR => c.gate.sigma_floor,
+            vr::DRIFT_HORIZON => c.gate.drift_horizon,
+            vr::Y_MEASURED => self.y,
+            vr::AUX_RATE => self.aux,
+            vr::Y_CORRECTED => self.current.y_corrected,
+            vr::ATTACK_ESTIMATE => self.current.attack_estimate,
+            vr::RESIDUAL_SCORE => self.current.score,
+            _ => 0.0, // confidence: no classifier yet
+        }
+    }
+
+    fn set_real(&mut self, r: u32, x: f64) -> Result<(), ModelError> {
+        let positive = |name: &str| {
+            if x > 0.0 {
+                Ok(x)
+            } else {
+                Err(ModelError::invalid(name, x, "must be > 0"))
+            }
+        };
+        let c = &mut self.cfg;
+        match r {
+            vr::SAMPLE_PERIOD => self.sample_period = positive("sample_period")?,
+            vr::CUSUM_DRIFT => c.gate.drift = positive("cusum_drift")?,
+            vr::CUSUM_THRESHOLD => c.gate.threshold = positive("cusum_threshold")?,
+            vr::JUMP_THRESHOLD => c.gate.jump = positive("jump_threshold")?,
+            vr::CLEAR_THRESHOLD => c.gate.clear = positive("clear_threshold")?,
+            vr::RESIDUAL_FLOOR => c.gate.sigma_floor = positive("residual_floor")?,
+            vr::DRIFT_HORIZON => c.gate.drift_horizon = positive("drift_horizon")?,
+            vr::Y_MEASURED => {
+                self.y = x;
+                self.refresh();
+            }
+            _ => {
+                self.aux = x;
+                self.refresh();
+            }
+        }
+        Ok(())
+    }
+
+    fn get_integer(&self, r: u32) -> i32 {
+        let c = &self.cfg;
+        match r {
+            vr::AR_ORDER => c.ar.order as i32,
+            vr::WINDOW => c.ar.window as i32,
+            vr::MODE => self.mode_code(),
+            vr::CLEAR_SAMPLES => c.gate.clear_samples as i32,
+            vr::WARMUP => c.warmup as i32,
+            vr::COMPLEXITY_LEVEL => 0,
+            _ => model_index::LEAST_SQUARES_AR,
+        }
+    }
+
+    fn set_integer(&mut self, r: u32, x: i32) -> Result<(), ModelError> {
+        let c = &mut self.cfg;
+        let n = usize::try_from(x).map_err(|_| ModelError::invalid(format!("vr {r}"), x, "must be >= 0"))?;
+        match r {
+            vr::AR_ORDER => c.ar.order = n,
+            vr::WINDOW => c.ar.window = n,
+            vr::MODE => c.mode = if x == 1 { Mode::Paper } else { Mode::Gated },
+            vr::CLEAR_SAMPLES => c.gate.clear_samples = n,
+            _ => c.warmup = n,
+        }
+        Ok(())
+    }
+
+    fn get_boolean(&self, r: u32) -> bool {
+        match r {
+            vr::USE_AUX_RATE => self.cfg.ar.use_aux,
+            _ => self.current.alarm,
+        }
+    }
+
+    fn set_boolean(&mut self, _r: u32, x: bool) -> Result<(), ModelError> {
+        self.cfg.ar.use_aux = x;
+        Ok(())
+    }
+
+    fn exit_initialization_mode(&mut self, experiment: &Experiment) -> Result<(), ModelError> {
+        let m = Mitigator::new(self.cfg).map_err(|e| ModelError::Failed(format!("Invalid pipeline settings: {e}.")))?;
+        self.mitigator = Some(m);
+        self.t0 = experiment.start_time;
+        self.time = experiment.start_time;
+        self.k = 0;
+        self.refresh();
+        Ok(())
+    }
+
+    fn do_step(&mut self, t: f64, h: f64, log: &dyn Log) -> Result<(), ModelError> {
+        let ts = self.sample_period;
+        let m = self
+            .mitigator
+            .as_mut()
+            .ok_or_else(|| ModelError::Failed("not initialised".into()))?;
+        while self.t0 + self.k as f64 * ts < t + h - 1e-9 * ts {
+            let e = m.evaluate(self.y, self.aux);
+            m.commit(&e, self.y, self.aux);
+            self.current = Outputs::from(&e);
+            if e.alarm != self.last_alarm {
+                let at = self.t0 + self.k as f64 * ts;
+                if e.alarm {
+                    log.event(format_args!(
+                        "Alarm raised at t = {at}: residual {:.1} sigma, y_measured = {}",
+                        e.score, self.y
+                    ));
+                } else {
+                    log.event(format_args!("Alarm cleared at t = {at}: measurement trusted again"));
+                }
+                self.last_alarm = e.alarm;
+            }
+            self.k += 1;
+        }
+        self.time = t + h;
+        Ok(())
+    }
+
+    fn save(&self, w: &mut SnapshotWriter) {
+        let c = &self.cfg;
+        w.f64(self.sample_period);
+        for n in [c.ar.order, c.ar.window, c.gate.clear_samples, c.warmup] {
+            w.usize(n);
+        }
+        w.bool(c.ar.use_aux);
+        w.i32(self.mode_code());
+        for x in [
+            c.gate.drift,
+            c.gate.threshold,
+            c.gate.jump,
+            c.gate.clear,
+            c.gate.drift_horizon,
+            c.gate.sigma_floor,
+        ] {
+            w.f64(x);
+        }
+        for x in [self.y, self.aux, self.t0, self.time] {
+            w.f64(x);
+        }
+        w.u64(self.k);
+        w.bool(self.last_alarm);
+        let o = &self.current;
+        for x in [o.y_corrected, o.attack_estimate, o.score] {
+            w.f64(x);
+        }
+        w.bool(o.alarm);
+        w.bool(self.mitigator.is_some());
+        if let Some(m) = &self.mitigator {
+            let s = m.export_state();
+            w.usize(s.history.len());
+            for x in &s.history {
+                w.f64(x.z);
+                w.f64(x.u);
+                w.bool(x.measured);
+                w.f64(x.raw);
+            }
+            w.f64s(&s.coef);
+            w.f64(s.sigma);
+            w.bool(s.fitted);
+            let g = s.gate;
+            w.bool(g.alarm);
+            w.f64(g.g_pos);
+            w.f64(g.g_neg);
+            for n in [g.run, g.alarm_len, g.clear_count] {
+                w.usize(n);
+            }
+            w.u64(s.samples);
+        }
+    }
+
+    fn load(&mut self, r: &mut SnapshotReader<'_>) -> Result<(), ModelError> {
+        self.sample_period = r.f64()?;
+        let c = &mut self.cfg;
+        c.ar.order = r.usize()?;
+        c.ar.window = r.usize()?;
+        c.gate.clear_samples = r.usize()?;
+        c.warmup = r.usize()?;
+        c.ar.use_aux = r.bool()?;
+        c.mode = if r.i32()? == 1 { Mode::Paper } else { Mode::Gated };
+        for x in [
+            &mut c.gate.drift,
+            &mut c.gate.threshold,
+            &mut c.gate.jump,
+            &mut c.gate.clear,
+            &mut c.gate.drift_horizon,
+            &mut c.gate.sigma_floor,
+        ] {
+            *x = r.f64()?;
+        }
+        for x in [&mut self.y, &mut self.aux, &mut self.t0, &mut self.time] {
+            *x = r.f64()?;
+        }
+        self.k = r.u64()?;
+        self.last_alarm = r.bool()?;
+        self.current = Outputs {
+            y_corrected: r.f64()?,
+            attack_estimate: r.f64()?,
+            score: r.f64()?,
+            alarm: r.bool()?,
+        };
+        self.mitigator = None;
+        if r.bool()? {
+            let n = r.usize()?;
+            let mut history = Vec::with_capacity(n.min(r.remaining()));
+            for _ in 0..n {
+                history.push(Sample {
+                    z: r.f64()?,
+                    u: r.f64()?,
+                    measured: r.bool()?,
+                    raw: r.f64()?,
+                });
+            }
+            let coef = r.f64s()?;
+            let sigma = r.f64()?;
+            let fitted = r.bool()?;
+            let gate = GateState {
+                alarm: r.bool()?,
+                g_pos: r.f64()?,
+                g_neg: r.f64()?,
+                run: r.usize()?,
+                alarm_len: r.usize()?,
+                clear_count: r.usize()?,
+            };
+            let samples = r.u64()?;
+            let mut m = Mitigator::new(self.cfg).map_err(|e| ModelError::BadState(e.to_string()))?;
+            m.import_state(&MitigatorState {
+                history,
+                coef,
+                sigma,
+                fitted,
+                gate,
+                samples,
+            })
+            .map_err(|e| ModelError::BadState(e.to_string()))?;
+            self.mitigator = Some(m);
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,138 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- Generated from the variable table in Rust by `cargo xtask model-description`; do not edit. -->
+<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{be984c99-0e74-f38d-5672-ee9a568c0d32}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="FdiMitigation" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="s"><BaseUnit s="1"/></Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="MitigationMode">
+      <Enumeration>
+        <Item name="gated" value="0" description="trusted history and residual gate (recommended)"/>
+        <Item name="paper" value="1" description="the paper's literal eqs 3.15-3.16: output is always the prediction from the compromised series"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Events of the model, e.g. an attack alarm raised or cleared"/>
+    <Category name="logStatusWarning" description="Messages with status fmi2Warning"/>
+    <Category name="logStatusError" description="Messages with status fmi2Error (always sent)"/>
+    <Category name="logStatusFatal" description="Messages with status fmi2Fatal (always sent)"/>
+    <Category name="logAll" description="All of the above"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="15" stepSize="0.05"/>
+  <ModelVariables>
+    <!-- 1 -->
+    <ScalarVariable name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <!-- 2 -->
+    <ScalarVariable name="sample_period" valueReference="1" description="Sampling period Ts of the measured signal: one sample per period" causality="parameter" variability="fixed">
+      <Real start="0.05" unit="s"/>
+    </ScalarVariable>
+    <!-- 3 -->
+    <ScalarVariable name="ar_order" valueReference="2" description="Order p of the least-squares AR forecaster (on increments)" causality="parameter" variability="fixed">
+      <Integer start="2" min="0" max="8"/>
+    </ScalarVariable>
+    <!-- 4 -->
+    <ScalarVariable name="window" valueReference="3" description="Rows of trusted history the forecaster is fitted on (the paper's window k)" causality="parameter" variability="fixed">
+      <Integer start="60" min="1" max="100000"/>
+    </ScalarVariable>
+    <!-- 5 -->
+    <ScalarVariable name="use_aux_rate" valueReference="4" description="Use aux_rate (the rate of the measured quantity from an independent source, e.g. wheel odometry) as a regressor" causality="parameter" variability="fixed">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- 6 -->
+    <ScalarVariable name="mode" valueReference="5" description="0=gated (trusted history, residual gate), 1=paper (literal eqs 3.15-3.16)" causality="parameter" variability="fixed">
+      <Enumeration declaredType="MitigationMode" start="0"/>
+    </ScalarVariable>
+    <!-- 7 -->
+    <ScalarVariable name="cusum_drift" valueReference="6" description="CUSUM drift kappa, in residual standard deviations" causality="parameter" variability="fixed">
+      <Real start="1"/>
+    </ScalarVariable>
+    <!-- 8 -->
+    <ScalarVariable name="cusum_threshold" valueReference="7" description="CUSUM decision threshold h, in residual standard deviations" causality="parameter" variability="fixed">
+      <Real start="5"/>
+    </ScalarVariable>
+    <!-- 9 -->
+    <ScalarVariable name="jump_threshold" valueReference="8" description="A single residual beyond this many standard deviations raises the alarm at once" causality="parameter" variability="fixed">
+      <Real start="6"/>
+    </ScalarVariable>
+    <!-- 10 -->
+    <ScalarVariable name="clear_threshold" valueReference="9" description="Consistency band for clearing the alarm, in residual standard deviations" causality="parameter" variability="fixed">
+      <Real start="3"/>
+    </ScalarVariable>
+    <!-- 11 -->
+    <ScalarVariable name="clear_samples" valueReference="10" description="Consecutive consistent samples that clear the alarm" causality="parameter" variability="fixed">
+      <Integer start="10" min="1" max="100000"/>
+    </ScalarVariable>
+    <!-- 12 -->
+    <ScalarVariable name="residual_floor" valueReference="11" description="Lower bound of the residual standard deviation, in signal units" causality="parameter" variability="fixed">
+      <Real start="0.001"/>
+    </ScalarVariable>
+    <!-- 13 -->
+    <ScalarVariable name="drift_horizon" valueReference="13" description="Samples in alarm after which the clearing band has widened by sqrt(2) (allows for the drift of a free-running forecast)" causality="parameter" variability="fixed">
+      <Real start="100"/>
+    </ScalarVariable>
+    <!-- 14 -->
+    <ScalarVariable name="warmup" valueReference="12" description="Samples before the detector may act" causality="parameter" variability="fixed">
+      <Integer start="20" min="0" max="100000"/>
+    </ScalarVariable>
+    <!-- 15 -->
+    <ScalarVariable name="y_measured" valueReference="20" description="The measurement as received, possibly compromised; NaN or Inf is treated as an untrusted sample" causality="input" variability="discrete">
+      <Real start="0"/>
+    </ScalarVariable>
+    <!-- 16 -->
+    <ScalarVariable name="aux_rate" valueReference="21" description="Rate of the measured quantity from an independent source (per second), used when use_aux_rate" causality="input" variability="discrete">
+      <Real start="0"/>
+    </ScalarVariable>
+    <!-- 17 -->
+    <ScalarVariable name="y_corrected" valueReference="30" description="The corrected measurement: y_measured when trusted, the forecast when not; never NaN" causality="output" variability="discrete" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <!-- 18 -->
+    <ScalarVariable name="attack_estimate" valueReference="31" description="The injected signal removed, y_measured - y_corrected (0 when trusted or for a non-finite input)" causality="output" variability="discrete" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <!-- 19 -->
+    <ScalarVariable name="alarm" valueReference="32" description="True while the measurement is not trusted" causality="output" variability="discrete" initial="calculated">
+      <Boolean/>
+    </ScalarVariable>
+    <!-- 20 -->
+    <ScalarVariable name="complexity_level" valueReference="33" description="Stage I complexity level; 0 = not classified (no classifier loaded)" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <!-- 21 -->
+    <ScalarVariable name="confidence" valueReference="34" description="Top normalised confidence score of the Stage I classifier; 0 while no classifier is loaded" causality="output" variability="discrete" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <!-- 22 -->
+    <ScalarVariable name="selected_model" valueReference="35" description="Index of the forecaster in use: 1 = least-squares AR(p)/ARX" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <!-- 23 -->
+    <ScalarVariable name="residual_score" valueReference="36" description="Normalised residual (y_measured - forecast) / sigma of the current sample" causality="output" variability="discrete" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="17" dependencies="15 16"/>
+      <Unknown index="18" dependencies="15 16"/>
+      <Unknown index="19" dependencies="15 16"/>
+      <Unknown index="20" dependencies=""/>
+      <Unknown index="21" dependencies=""/>
+      <Unknown index="22" dependencies=""/>
+      <Unknown index="23" dependencies="15 16"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="17"/>
+      <Unknown index="18"/>
+      <Unknown index="19"/>
+      <Unknown index="20"/>
+      <Unknown index="21"/>
+      <Unknown index="22"/>
+      <Unknown index="23"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

@@ -1,0 +1,364 @@
+//! The online mitigator: forecaster, gate and trusted history together, one sample at a
+//! time. Everything is allocated in [`Mitigator::new`]; a sample allocates nothing.
+
+use std::fmt;
+
+use super::ar::{ArConfig, ArForecaster, MAX_ORDER};
+use super::gate::{GateConfig, GateState};
+use super::history::{History, Sample};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// Trusted history and a residual gate (DESIGN §4.5).
+    Gated,
+    /// The paper's literal eqs 3.15–3.16: the forecaster reads the compromised series and
+    /// the output is always its prediction.
+    Paper,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MitigatorConfig {
+    pub ar: ArConfig,
+    pub gate: GateConfig,
+    pub mode: Mode,
+    /// Samples before the gate may act (the forecaster needs a fit first).
+    pub warmup: usize,
+}
+
+impl Default for MitigatorConfig {
+    fn default() -> Self {
+        MitigatorConfig {
+            ar: ArConfig {
+                order: 2,
+                window: 60,
+                use_aux: false,
+            },
+            gate: GateConfig::default(),
+            mode: Mode::Gated,
+            warmup: 20,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConfigError(pub String);
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl MitigatorConfig {
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let g = &self.gate;
+        let err = |m: String| Err(ConfigError(m));
+        if self.ar.order > MAX_ORDER {
+            return err(format!("Expected ar_order <= {MAX_ORDER}, got {}", self.ar.order));
+        }
+        if self.ar.window < self.ar.min_rows() {
+            return err(format!(
+                "Expected window >= {} for ar_order = {}, got {}",
+                self.ar.min_rows(),
+                self.ar.order,
+                self.ar.window
+            ));
+        }
+        for (name, v) in [
+            ("cusum_drift", g.drift),
+            ("cusum_threshold", g.threshold),
+            ("jump_threshold", g.jump),
+            ("clear_threshold", g.clear),
+            ("drift_horizon", g.drift_horizon),
+            ("residual_floor", g.sigma_floor),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return err(format!("Expected {name} > 0, got {v}"));
+            }
+        }
+        if g.clear_samples == 0 {
+            return err("Expected clear_samples >= 1, got 0".into());
+        }
+        Ok(())
+    }
+}
+
+/// What one sample gives, before it is committed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Evaluation {
+    /// `y̆_t`, never NaN.
+    pub output: f64,
+    /// The injected part removed, `ỹ_t − y̆_t` (0 when trusted or when `ỹ_t` is not finite).
+    pub attack_estimate: f64,
+    /// `ŷ_t` (equal to the measurement before the forecaster is ready).
+    pub prediction: f64,
+    pub alarm: bool,
+    /// `(ỹ_t − ŷ_t)/σ̂`, 0 before the forecaster is ready or for a non-finite input.
+    pub score: f64,
+    trusted: bool,
+    /// Samples before this one that are replaced by predictions (the alarm's leak).
+    replace: usize,
+    gate: GateState,
+}
+
+pub struct Mitigator {
+    cfg: MitigatorConfig,
+    history: History,
+    ar: ArForecaster,
+    gate: GateState,
+    samples: u64,
+    /// Predictions that replace leaked samples, newest first (allocated once).
+    scratch: Vec<f64>,
+}
+
+impl Mitigator {
+    pub fn new(cfg: MitigatorConfig) -> Result<Self, ConfigError> {
+        cfg.validate()?;
+        let capacity = cfg.ar.window + cfg.ar.context() + 2;
+        Ok(Mitigator {
+            history: History::with_capacity(capacity),
+            ar: ArForecaster::new(cfg.ar),
+            gate: GateState::default(),
+            samples: 0,
+            scratch: vec![0.0; capacity],
+            cfg,
+        })
+    }
+
+    pub fn config(&self) -> &MitigatorConfig {
+        &self.cfg
+    }
+
+    pub fn samples(&self) -> u64 {
+        self.samples
+    }
+
+    fn sigma(&self) -> f64 {
+        self.ar.sigma().max(self.cfg.gate.sigma_floor)
+    }
+
+    fn ready(&self) -> bool {
+        self.ar.is_fitted() && self.samples >= self.cfg.warmup as u64 && self.history.len() >= self.cfg.ar.context()
+    }
+
+    /// Fills `scratch[..n]` with chained predictions that replace the newest `n` samples,
+    /// and returns the prediction of the next sample on top of them.
+    fn predict_replacing(&mut self, n: usize, u_next: f64) -> f64 {
+        let h = &self.history;
+        for b in (0..n).rev() {
+            let s = &self.scratch;
+            let value = self.ar.predict(
+                |i| {
+                    if b + 1 + i < n {
+                        s[b + 1 + i]
+                    } else {
+                        h.get(b + 1 + i).z
+                    }
+                },
+                h.get(b).u,
+            );
+            self.scratch[b] = value;
+        }
+        let s = &self.scratch;
+        self.ar.predict(|i| if i < n { s[i] } else { h.get(i).z }, u_next)
+    }
+
+    /// The measurement's own one-step prediction from the raw history (NaN if unavailable).
+    fn raw_prediction(&self, u: f64) -> f64 {
+        let h = &self.history;
+        self.ar.predict(|i| h.get(i).raw, u)
+    }
+
+    /// Evaluates sample `y` (rate `u`) without committing it. `&mut` only for scratch space:
+    /// evaluating twice gives the same result.
+    pub fn evaluate(&mut self, y: f64, u: f64) -> Evaluation {
+        let cfg = self.cfg;
+        let u = if cfg.ar.use_aux && u.is_finite() { u } else { 0.0 };
+        let mut gate = self.gate;
+        let last = if self.history.is_empty() {
+            0.0
+        } else {
+            self.history.get(0).z
+        };
+        if !self.ready() {
+            let trusted = y.is_finite();
+            let output = if trusted { y } else { last };
+            return Evaluation {
+                output,
+                attack_estimate: 0.0,
+                prediction: output,
+                alarm: !trusted,
+                score: 0.0,
+                trusted,
+                replace: 0,
+                gate,
+            };
+        }
+        let h = &self.history;
+        let prediction = self.ar.predict(|i| h.get(i).z, u);
+        let sigma = self.sigma();
+        if !y.is_finite() {
+            if !gate.alarm {
+                gate.raise();
+            }
+            gate.alarm_len += 1;
+            gate.clear_count = 0;
+            return Evaluation {
+                output: prediction,
+                attack_estimate: 0.0,
+                prediction,
+                alarm: true,
+                score: 0.0,
+                trusted: false,
+                replace: 0,
+                gate,
+            };
+        }
+        let score = (y - prediction) / sigma;
+        if cfg.mode == Mode::Paper {
+            gate.accumulate(&cfg.gate, score);
+            let alarm = gate.g_pos > cfg.gate.threshold || gate.g_neg > cfg.gate.threshold;
+            return Evaluation {
+                output: prediction,
+                attack_estimate: y - prediction,
+                prediction,
+                alarm,
+                score,
+                trusted: true,
+                replace: 0,
+                gate,
+            };
+        }
+        if !gate.alarm {
+            if gate.accumulate(&cfg.gate, score) {
+                let leaked = gate.run.saturating_sub(1).min(self.history.len() - cfg.ar.context());
+                gate.raise();
+                gate.alarm_len = 1;
+                let prediction = self.predict_replacing(leaked, u);
+                let score = (y - prediction) / sigma;
+                return Evaluation {
+                    output: prediction,
+                    attack_estimate: y - prediction,
+                    prediction,
+                    alarm: true,
+                    score,
+                    trusted: false,
+                    replace: leaked,
+                    gate,
+                };
+            }
+            return Evaluation {
+                output: y,
+                attack_estimate: 0.0,
+                prediction,
+                alarm: false,
+                score,
+                trusted: true,
+                replace: 0,
+                gate,
+            };
+        }
+        gate.alarm_len += 1;
+        let band = cfg.gate.clear * sigma * (1.0 + gate.alarm_len as f64 / cfg.gate.drift_horizon).sqrt();
+        let own = (y - self.raw_prediction(u)).abs();
+        let consistent = (y - prediction).abs() <= band && own <= cfg.gate.clear * sigma;
+        gate.clear_count = if consistent { gate.clear_count + 1 } else { 0 };
+        if gate.clear_count >= cfg.gate.clear_samples {
+            gate.clear();
+            return Evaluation {
+                output: y,
+                attack_estimate: 0.0,
+                prediction,
+                alarm: false,
+                score,
+                trusted: true,
+                replace: 0,
+                gate,
+            };
+        }
+        Evaluation {
+            output: prediction,
+            attack_estimate: y - prediction,
+            prediction,
+            alarm: true,
+            score,
+            trusted: false,
+            replace: 0,
+            gate,
+        }
+    }
+
+    /// Commits an evaluation of `(y, u)` made by [`Mitigator::evaluate`] on this state.
+    pub fn commit(&mut self, e: &Evaluation, y: f64, u: f64) {
+        let u = if self.cfg.ar.use_aux && u.is_finite() { u } else { 0.0 };
+        if e.replace > 0 {
+            for b in 0..e.replace {
+                let s = self.history.get_mut(b);
+                s.z = self.scratch[b];
+                s.measured = false;
+            }
+        }
+        let paper = self.cfg.mode == Mode::Paper && y.is_finite();
+        let (z, measured) = if paper || e.trusted {
+            (y, true)
+        } else {
+            (e.output, false)
+        };
+        self.history.push(Sample { z, u, measured, raw: y });
+        self.gate = e.gate;
+        self.samples += 1;
+        if measured || e.replace > 0 {
+            self.ar.fit(&self.history);
+        }
+    }
+
+    /// Evaluates and commits one sample.
+    pub fn step(&mut self, y: f64, u: f64) -> Evaluation {
+        let e = self.evaluate(y, u);
+        self.commit(&e, y, u);
+        e
+    }
+
+    /// The state for serialisation: (history oldest first, coefficients, σ, fitted, gate, samples).
+    pub fn export_state(&self) -> MitigatorState {
+        MitigatorState {
+            history: self.history.iter_oldest_first().copied().collect(),
+            coef: self.ar.coefficients().to_vec(),
+            sigma: self.ar.sigma(),
+            fitted: self.ar.is_fitted(),
+            gate: self.gate,
+            samples: self.samples,
+        }
+    }
+
+    pub fn import_state(&mut self, s: &MitigatorState) -> Result<(), ConfigError> {
+        if s.history.len() > self.history.capacity() || s.coef.len() != self.ar.coefficients().len() {
+            return Err(ConfigError(format!(
+                "state does not match the configuration ({} samples for capacity {}, {} coefficients for {})",
+                s.history.len(),
+                self.history.capacity(),
+                s.coef.len(),
+                self.ar.coefficients().len()
+            )));
+        }
+        self.history.clear();
+        for &x in &s.history {
+            self.history.push(x);
+        }
+        self.ar.restore(&s.coef, s.sigma, s.fitted);
+        self.gate = s.gate;
+        self.samples = s.samples;
+        Ok(())
+    }
+}
+
+/// A plain copy of the mitigator's state, for FMU state snapshots.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MitigatorState {
+    pub history: Vec<Sample>,
+    pub coef: Vec<f64>,
+    pub sigma: f64,
+    pub fitted: bool,
+    pub gate: GateState,
+    pub samples: u64,
+}

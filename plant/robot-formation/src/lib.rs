@@ -1,0 +1,3 @@
+//! `RobotFormation.fmu`: the FMI 2.0 C ABI around [`plant::RobotFormation`].
+#![allow(non_snake_case)] // the library name is the FMI modelIdentifier
+fmi_export::export_fmu!(plant::RobotFormation);

@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# The demo: set-up, packaging, then Scenarios I and II (no attack / attacked / mitigated),
+# a table of deviations on stdout, CSV and PNG files in out/ (or the folder given).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+cargo xtask package
+.venv/bin/python cosim-tests/run_scenarios.py --dist dist --out "${1:-out}"

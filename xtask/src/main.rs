@@ -1,0 +1,148 @@
+//! Project tasks: `cargo xtask model-description` writes `modelDescription/*.xml` from the
+//! variable tables; `cargo xtask package [--out DIR]` builds the release libraries and
+//! writes `DIR/{RobotFormation,AttackSource,FdiMitigation}.fmu` and `DIR/AttackMitigation.ssp`
+//! (default `DIR` = `dist`).
+
+mod zip;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+
+use fdi_mitigation::FdiMitigation;
+use fmi_export::{xml::model_description, FmuModel};
+use plant::{AttackSource, RobotFormation};
+
+/// Every FMU: (modelIdentifier, cargo package, modelDescription.xml).
+fn fmus() -> Vec<(&'static str, &'static str, String)> {
+    vec![
+        (
+            RobotFormation::info().model_identifier,
+            "robot-formation-fmu",
+            model_description::<RobotFormation>(),
+        ),
+        (
+            AttackSource::info().model_identifier,
+            "attack-source-fmu",
+            model_description::<AttackSource>(),
+        ),
+        (
+            FdiMitigation::info().model_identifier,
+            "fdi-mitigation-fmu",
+            model_description::<FdiMitigation>(),
+        ),
+    ]
+}
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask sits in the workspace")
+        .to_path_buf()
+}
+
+fn write_model_descriptions() -> Result<(), String> {
+    let dir = root().join("modelDescription");
+    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    for (id, _, xml) in fmus() {
+        let path = dir.join(format!("{id}.xml"));
+        std::fs::write(&path, xml).map_err(|e| format!("{}: {e}", path.display()))?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+fn read(path: &Path) -> Result<Vec<u8>, String> {
+    std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+fn package(out: &Path) -> Result<(), String> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let mut cmd = Command::new(cargo);
+    cmd.current_dir(root()).args(["build", "--release", "--quiet"]);
+    for (_, pkg, _) in fmus() {
+        cmd.args(["-p", pkg]);
+    }
+    let status = cmd.status().map_err(|e| format!("cargo build: {e}"))?;
+    if !status.success() {
+        return Err(format!("cargo build failed: {status}"));
+    }
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root().join("target"));
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let mut built = Vec::new();
+    for (id, _, xml) in fmus() {
+        let lib = read(&target.join("release").join(format!("lib{id}.so")))?;
+        let entries = vec![
+            ("modelDescription.xml".to_string(), xml.into_bytes()),
+            ("binaries/".to_string(), Vec::new()),
+            ("binaries/linux64/".to_string(), Vec::new()),
+            (format!("binaries/linux64/{id}.so"), lib),
+            ("resources/".to_string(), Vec::new()),
+        ];
+        let path = out.join(format!("{id}.fmu"));
+        let mut bytes = Vec::new();
+        zip::write_zip(&mut bytes, &entries).map_err(|e| e.to_string())?;
+        std::fs::write(&path, &bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+        println!("wrote {} ({} KiB)", path.display(), bytes.len() / 1024);
+        built.push((id, bytes));
+    }
+    // The two-FMU system of cosim-tests/ssp: the committed SSD plus the FMUs it names.
+    let ssd = read(&root().join("cosim-tests/ssp/SystemStructure.ssd"))?;
+    let mut entries = vec![
+        ("SystemStructure.ssd".to_string(), ssd),
+        ("resources/".to_string(), Vec::new()),
+    ];
+    for (id, bytes) in &built {
+        if *id != "RobotFormation" {
+            entries.push((format!("resources/{id}.fmu"), bytes.clone()));
+        }
+    }
+    let path = out.join("AttackMitigation.ssp");
+    let mut bytes = Vec::new();
+    zip::write_zip(&mut bytes, &entries).map_err(|e| e.to_string())?;
+    std::fs::write(&path, &bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let result = match args.first().map(String::as_str) {
+        Some("model-description") => write_model_descriptions(),
+        Some("package") => {
+            let out = match args.get(1).map(String::as_str) {
+                Some("--out") => args.get(2).map(PathBuf::from).unwrap_or_else(|| root().join("dist")),
+                _ => root().join("dist"),
+            };
+            package(&out)
+        }
+        _ => Err("usage: cargo xtask model-description | package [--out DIR]".into()),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("xtask: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The committed XML files are what the variable tables generate.
+    #[test]
+    fn committed_model_descriptions_match_the_code() {
+        for (id, _, xml) in fmus() {
+            let path = root().join("modelDescription").join(format!("{id}.xml"));
+            let committed = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            assert!(
+                committed == xml,
+                "{} differs from the code's variable table: run `cargo xtask model-description` and commit",
+                path.display()
+            );
+        }
+    }
+}
