@@ -81,3 +81,15 @@ def test_runs_are_bit_identical(dist):
     b = run(Setup(scenario=2), dist)
     np.testing.assert_array_equal(a.pose, b.pose)
     np.testing.assert_array_equal(a.link["y_corrected"], b.link["y_corrected"])
+
+
+@pytest.mark.parametrize("rate", [0.1, 0.2])
+def test_odometry_catches_a_slow_ramp(dist, runs, rate):
+    """A ramp looks like motion to a signal-only forecaster; dead reckoning from the robot's
+    own odometry exposes it (the drift test of the gate)."""
+    ramp = {"kind": 2, "ramp_rate": rate, "t_start": 3.0, "t_stop": 10.0}
+    r = run(Setup(scenario=1, attack_parameters=ramp), dist)
+    first = r.time[(r.link["alarm"] > 0.5) & (r.time >= 3.0)][0]
+    assert first - 3.0 < 1.0
+    d = deviation(r, runs[1, "clean"], 0)
+    assert d.max() < 0.05

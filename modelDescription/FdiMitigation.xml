@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table in Rust by `cargo xtask model-description`; do not edit. -->
-<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{be984c99-0e74-f38d-5672-ee9a568c0d32}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{639daea1-e0fa-7613-c30f-682c6620437e}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FdiMitigation" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s"><BaseUnit s="1"/></Unit>
@@ -75,64 +75,68 @@
       <Real start="100"/>
     </ScalarVariable>
     <!-- 14 -->
+    <ScalarVariable name="drift_window" valueReference="14" description="Horizon in samples of the drift test (measurement against the forecast chained over this many samples); used only with use_aux_rate, 0 = off" causality="parameter" variability="fixed">
+      <Integer start="20" min="0" max="10000"/>
+    </ScalarVariable>
+    <!-- 15 -->
     <ScalarVariable name="warmup" valueReference="12" description="Samples before the detector may act" causality="parameter" variability="fixed">
       <Integer start="20" min="0" max="100000"/>
     </ScalarVariable>
-    <!-- 15 -->
+    <!-- 16 -->
     <ScalarVariable name="y_measured" valueReference="20" description="The measurement as received, possibly compromised; NaN or Inf is treated as an untrusted sample" causality="input" variability="discrete">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- 16 -->
+    <!-- 17 -->
     <ScalarVariable name="aux_rate" valueReference="21" description="Rate of the measured quantity from an independent source (per second), used when use_aux_rate" causality="input" variability="discrete">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- 17 -->
+    <!-- 18 -->
     <ScalarVariable name="y_corrected" valueReference="30" description="The corrected measurement: y_measured when trusted, the forecast when not; never NaN" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 18 -->
+    <!-- 19 -->
     <ScalarVariable name="attack_estimate" valueReference="31" description="The injected signal removed, y_measured - y_corrected (0 when trusted or for a non-finite input)" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 19 -->
+    <!-- 20 -->
     <ScalarVariable name="alarm" valueReference="32" description="True while the measurement is not trusted" causality="output" variability="discrete" initial="calculated">
       <Boolean/>
     </ScalarVariable>
-    <!-- 20 -->
+    <!-- 21 -->
     <ScalarVariable name="complexity_level" valueReference="33" description="Stage I complexity level; 0 = not classified (no classifier loaded)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- 21 -->
+    <!-- 22 -->
     <ScalarVariable name="confidence" valueReference="34" description="Top normalised confidence score of the Stage I classifier; 0 while no classifier is loaded" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 22 -->
+    <!-- 23 -->
     <ScalarVariable name="selected_model" valueReference="35" description="Index of the forecaster in use: 1 = least-squares AR(p)/ARX" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- 23 -->
+    <!-- 24 -->
     <ScalarVariable name="residual_score" valueReference="36" description="Normalised residual (y_measured - forecast) / sigma of the current sample" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="17" dependencies="15 16"/>
-      <Unknown index="18" dependencies="15 16"/>
-      <Unknown index="19" dependencies="15 16"/>
-      <Unknown index="20" dependencies=""/>
+      <Unknown index="18" dependencies="16 17"/>
+      <Unknown index="19" dependencies="16 17"/>
+      <Unknown index="20" dependencies="16 17"/>
       <Unknown index="21" dependencies=""/>
       <Unknown index="22" dependencies=""/>
-      <Unknown index="23" dependencies="15 16"/>
+      <Unknown index="23" dependencies=""/>
+      <Unknown index="24" dependencies="16 17"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="17"/>
       <Unknown index="18"/>
       <Unknown index="19"/>
       <Unknown index="20"/>
       <Unknown index="21"/>
       <Unknown index="22"/>
       <Unknown index="23"/>
+      <Unknown index="24"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -74,7 +74,7 @@ def run(setup: Setup, dist: str) -> Run:
         time = np.arange(steps) * setup.step
         pose = np.zeros((steps, N, 3))
         reference = np.zeros((steps, N, 2))
-        rec = {k: np.zeros(steps) for k in ["y", "y_attacked", "y_corrected", "a", "attack_estimate", "alarm", "aux_rate"]}
+        rec = {k: np.zeros(steps) for k in ["y", "y_attacked", "y_corrected", "a", "attack_estimate", "alarm", "aux_rate", "residual_score"]}
         for k in range(steps):
             t = k * setup.step
             out = np.array(plant.get_reals(out_vrs)).reshape(N, len(fields))
@@ -87,14 +87,15 @@ def run(setup: Setup, dist: str) -> Run:
             if attack is not None:
                 attack.set({"y": y})
                 y_att, a = attack.get("y_attacked"), attack.get("a")
-            y_cor, a_hat, alarm = y_att, 0.0, False
+            y_cor, a_hat, alarm, score = y_att, 0.0, False, 0.0
             aux = out[j - 1][5 if axis == "x" else 6]
             if mitigation is not None:
                 mitigation.set({"y_measured": y_att, "aux_rate": aux})
                 y_cor, a_hat, alarm = mitigation.get("y_corrected"), mitigation.get("attack_estimate"), mitigation.get("alarm")
+                score = mitigation.get("residual_score")
             values[attacked_index] = y_cor
             plant.set_reals(link_vrs, values)
-            for key, val in zip(rec, [y, y_att, y_cor, a, a_hat, alarm, aux]):
+            for key, val in zip(rec, [y, y_att, y_cor, a, a_hat, alarm, aux, score]):
                 rec[key][k] = val
             for f in (plant, attack, mitigation):
                 if f is not None:

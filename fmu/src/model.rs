@@ -38,6 +38,7 @@ pub mod vr {
     pub const RESIDUAL_FLOOR: u32 = 11;
     pub const WARMUP: u32 = 12;
     pub const DRIFT_HORIZON: u32 = 13;
+    pub const DRIFT_WINDOW: u32 = 14;
     pub const Y_MEASURED: u32 = 20;
     pub const AUX_RATE: u32 = 21;
     pub const Y_CORRECTED: u32 = 30;
@@ -140,6 +141,7 @@ impl FmuModel for FdiMitigation {
             Variable::integer_parameter("clear_samples", vr::CLEAR_SAMPLES, d.gate.clear_samples as i32, "Consecutive consistent samples that clear the alarm").integer_range(Some(1), Some(100_000)),
             Variable::real_parameter("residual_floor", vr::RESIDUAL_FLOOR, d.gate.sigma_floor, "", "Lower bound of the residual standard deviation, in signal units"),
             Variable::real_parameter("drift_horizon", vr::DRIFT_HORIZON, d.gate.drift_horizon, "", "Samples in alarm after which the clearing band has widened by sqrt(2) (allows for the drift of a free-running forecast)"),
+            Variable::integer_parameter("drift_window", vr::DRIFT_WINDOW, d.drift_window as i32, "Horizon in samples of the drift test (measurement against the forecast chained over this many samples); used only with use_aux_rate, 0 = off").integer_range(Some(0), Some(10_000)),
             Variable::integer_parameter("warmup", vr::WARMUP, d.warmup as i32, "Samples before the detector may act").integer_range(Some(0), Some(100_000)),
             Variable::real_input("y_measured", vr::Y_MEASURED, 0.0, "", "The measurement as received, possibly compromised; NaN or Inf is treated as an untrusted sample"),
             Variable::real_input("aux_rate", vr::AUX_RATE, 0.0, "", "Rate of the measured quantity from an independent source (per second), used when use_aux_rate"),
@@ -224,6 +226,7 @@ impl FmuModel for FdiMitigation {
             vr::MODE => self.mode_code(),
             vr::CLEAR_SAMPLES => c.gate.clear_samples as i32,
             vr::WARMUP => c.warmup as i32,
+            vr::DRIFT_WINDOW => c.drift_window as i32,
             vr::COMPLEXITY_LEVEL => 0,
             _ => model_index::LEAST_SQUARES_AR,
         }
@@ -237,6 +240,7 @@ impl FmuModel for FdiMitigation {
             vr::WINDOW => c.ar.window = n,
             vr::MODE => c.mode = if x == 1 { Mode::Paper } else { Mode::Gated },
             vr::CLEAR_SAMPLES => c.gate.clear_samples = n,
+            vr::DRIFT_WINDOW => c.drift_window = n,
             _ => c.warmup = n,
         }
         Ok(())
@@ -255,6 +259,8 @@ impl FmuModel for FdiMitigation {
     }
 
     fn exit_initialization_mode(&mut self, experiment: &Experiment) -> Result<(), ModelError> {
+        // aux_rate is per second: one sample moves the signal by T_s times the rate.
+        self.cfg.ar.rate_gain = self.sample_period;
         let m = Mitigator::new(self.cfg).map_err(|e| ModelError::Failed(format!("Invalid pipeline settings: {e}.")))?;
         self.mitigator = Some(m);
         self.t0 = experiment.start_time;
@@ -295,7 +301,7 @@ impl FmuModel for FdiMitigation {
     fn save(&self, w: &mut SnapshotWriter) {
         let c = &self.cfg;
         w.f64(self.sample_period);
-        for n in [c.ar.order, c.ar.window, c.gate.clear_samples, c.warmup] {
+        for n in [c.ar.order, c.ar.window, c.gate.clear_samples, c.warmup, c.drift_window] {
             w.usize(n);
         }
         w.bool(c.ar.use_aux);
@@ -335,22 +341,27 @@ impl FmuModel for FdiMitigation {
             w.bool(s.fitted);
             let g = s.gate;
             w.bool(g.alarm);
-            w.f64(g.g_pos);
-            w.f64(g.g_neg);
-            for n in [g.run, g.alarm_len, g.clear_count] {
+            for x in [g.g_pos, g.g_neg, g.d_pos, g.d_neg] {
+                w.f64(x);
+            }
+            for n in [g.run, g.alarm_len, g.clear_count, g.d_run] {
                 w.usize(n);
             }
             w.u64(s.samples);
+            w.f64(s.drift_var);
+            w.u64(s.drift_count);
         }
     }
 
     fn load(&mut self, r: &mut SnapshotReader<'_>) -> Result<(), ModelError> {
         self.sample_period = r.f64()?;
         let c = &mut self.cfg;
+        c.ar.rate_gain = self.sample_period;
         c.ar.order = r.usize()?;
         c.ar.window = r.usize()?;
         c.gate.clear_samples = r.usize()?;
         c.warmup = r.usize()?;
+        c.drift_window = r.usize()?;
         c.ar.use_aux = r.bool()?;
         c.mode = if r.i32()? == 1 { Mode::Paper } else { Mode::Gated };
         for x in [
@@ -389,15 +400,22 @@ impl FmuModel for FdiMitigation {
             let coef = r.f64s()?;
             let sigma = r.f64()?;
             let fitted = r.bool()?;
+            let alarm = r.bool()?;
+            let (g_pos, g_neg, d_pos, d_neg) = (r.f64()?, r.f64()?, r.f64()?, r.f64()?);
+            let (run, alarm_len, clear_count, d_run) = (r.usize()?, r.usize()?, r.usize()?, r.usize()?);
             let gate = GateState {
-                alarm: r.bool()?,
-                g_pos: r.f64()?,
-                g_neg: r.f64()?,
-                run: r.usize()?,
-                alarm_len: r.usize()?,
-                clear_count: r.usize()?,
+                alarm,
+                g_pos,
+                g_neg,
+                run,
+                alarm_len,
+                clear_count,
+                d_pos,
+                d_neg,
+                d_run,
             };
             let samples = r.u64()?;
+            let (drift_var, drift_count) = (r.f64()?, r.u64()?);
             let mut m = Mitigator::new(self.cfg).map_err(|e| ModelError::BadState(e.to_string()))?;
             m.import_state(&MitigatorState {
                 history,
@@ -406,6 +424,8 @@ impl FmuModel for FdiMitigation {
                 fitted,
                 gate,
                 samples,
+                drift_var,
+                drift_count,
             })
             .map_err(|e| ModelError::BadState(e.to_string()))?;
             self.mitigator = Some(m);

@@ -151,6 +151,7 @@ fn aux_rate_keeps_a_changing_motion_honest() {
                 order: 2,
                 window: 60,
                 use_aux,
+                rate_gain: TS,
             },
             ..MitigatorConfig::default()
         };
@@ -210,7 +211,8 @@ fn evaluate_is_repeatable_and_state_round_trips() {
     for &y in &ys[..70] {
         m.step(y, 0.0);
     }
-    assert_eq!(m.evaluate(ys[70], 0.0), m.evaluate(ys[70], 0.0));
+    let (a, b) = (m.evaluate(ys[70], 0.0), m.evaluate(ys[70], 0.0));
+    assert_eq!(format!("{a:?}"), format!("{b:?}"));
     let saved = m.export_state();
     let tail_a: Vec<u64> = ys[70..].iter().map(|&y| m.step(y, 0.0).output.to_bits()).collect();
     let mut n = Mitigator::new(MitigatorConfig::default()).unwrap();
@@ -226,6 +228,7 @@ fn invalid_settings_are_refused_with_a_message() {
             order: 9,
             window: 60,
             use_aux: false,
+            rate_gain: TS,
         },
         ..MitigatorConfig::default()
     };
@@ -235,8 +238,34 @@ fn invalid_settings_are_refused_with_a_message() {
             order: 2,
             window: 3,
             use_aux: false,
+            rate_gain: TS,
         },
         ..MitigatorConfig::default()
     };
     assert!(Mitigator::new(bad).err().unwrap().0.contains("window >="));
+}
+
+#[test]
+fn aux_mode_has_no_false_alarms_on_noisy_motion() {
+    let cfg = MitigatorConfig {
+        ar: ArConfig {
+            order: 2,
+            window: 60,
+            use_aux: true,
+            rate_gain: TS,
+        },
+        ..MitigatorConfig::default()
+    };
+    let mut m = Mitigator::new(cfg).unwrap();
+    let mut noise = Noise(11);
+    let mut x = 40.0;
+    for k in 0..4000 {
+        let t = k as f64 * TS;
+        let v = -0.48 + 0.2 * (0.3 * t).sin();
+        if k > 0 {
+            x += v * TS;
+        }
+        let e = m.step(x + 0.02 * noise.gaussian(), v);
+        assert!(!e.alarm, "false alarm at sample {k} (score {})", e.score);
+    }
 }

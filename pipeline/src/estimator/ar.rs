@@ -1,14 +1,20 @@
 //! The least-squares AR(p) one-step forecaster, ARX when an auxiliary rate is used.
 //!
-//! It models increments, `Δz_t = c + Σ_{i=1..p} a_i·Δz_{t−i} (+ b·u_t)`, and predicts
+//! Signal only, it models increments, `Δz_t = c + Σ_{i=1..p} a_i·Δz_{t−i}`, and predicts
 //! `ŷ_t = z_{t−1} + Δ̂z_t`. Increments make a constant or steadily moving signal (a robot
 //! at cruise speed) the model's fixed point, so a free run extrapolates the motion instead
-//! of decaying to a mean. With the auxiliary rate `u` (e.g. wheel odometry), `b ≈ T_s` is
-//! learnt and the intercept is dropped: the rate then explains the motion, and dead
-//! reckoning keeps a free run honest when the motion changes.
+//! of decaying to a mean.
+//!
+//! With an auxiliary rate `u` (the rate of the measured quantity from an independent
+//! source, e.g. wheel odometry, in signal units per second) the rate is dead-reckoned
+//! with its known gain, the sample period `g = T_s`, and the AR part models only what the
+//! rate does not explain: `Δz_t − g·u_t = Σ a_i·(Δz_{t−i} − g·u_{t−i})`, without an
+//! intercept. Learning the gain instead (`Δz = b·u + …`) lets the sensor noise in a short
+//! window bias `b` by a few per cent, which a 7 s free run at 0.5 m/s turns into several
+//! centimetres; with the gain known, a free run is exact dead reckoning.
 //!
 //! The fit uses only rows whose samples are all accepted measurements, over the newest
-//! `window` rows, and is redone after every trusted sample (`O(window · n²)`, n ≤ 10).
+//! `window` rows, and is redone after every trusted sample (`O(window · n²)`, n ≤ 9).
 
 use super::history::History;
 use super::least_squares::{NormalEquations, MAX_DIM};
@@ -21,13 +27,16 @@ pub struct ArConfig {
     pub order: usize,
     /// How many of the newest rows the fit uses (the paper's window k = 60).
     pub window: usize,
-    /// Whether the auxiliary rate is a regressor (and the intercept dropped).
+    /// Whether the auxiliary rate drives the forecast (dead reckoning plus AR remainder).
     pub use_aux: bool,
+    /// Signal change per unit of the auxiliary rate and sample: the sample period in
+    /// seconds when the rate is per second.
+    pub rate_gain: f64,
 }
 
 impl ArConfig {
     fn n_regressors(&self) -> usize {
-        self.order + 1
+        self.order + usize::from(!self.use_aux)
     }
 
     /// Samples of history needed to form one prediction.
@@ -35,9 +44,11 @@ impl ArConfig {
         self.order + 1
     }
 
-    /// Rows needed for a fit: twice the regressors, at least 8.
+    /// Rows needed for a (re)fit: half the window, and at least twice the regressors and 8.
+    /// Fewer rows (right after a long alarm) keep the previous fit, since σ̂ from a handful
+    /// of rows can come out several times too small and turn noise into alarms.
     pub fn min_rows(&self) -> usize {
-        (2 * self.n_regressors()).max(8)
+        (2 * self.n_regressors()).max(8).max(self.window / 2)
     }
 }
 
@@ -72,43 +83,56 @@ impl ArForecaster {
         &self.coef[..self.cfg.n_regressors()]
     }
 
-    /// Regressors for predicting the increment that ends at back-index `b`, with the value
-    /// at back-index `i` given by `z(i)` and the rate by `u`.
-    fn regressors(&self, z: impl Fn(usize) -> f64, b_plus_1: usize, u: f64, phi: &mut [f64; MAX_DIM]) {
-        phi[0] = if self.cfg.use_aux { u } else { 1.0 };
-        for i in 0..self.cfg.order {
-            let newer = b_plus_1 + i;
-            phi[1 + i] = z(newer) - z(newer + 1);
+    /// What the model regresses on: the increment ending at back-index `i` of `s`, less the
+    /// dead-reckoned part when the rate is used.
+    fn remainder(&self, s: &impl Fn(usize) -> (f64, f64), i: usize) -> f64 {
+        let (z, u) = s(i);
+        let d = z - s(i + 1).0;
+        if self.cfg.use_aux {
+            d - self.cfg.rate_gain * u
+        } else {
+            d
         }
     }
 
-    /// The one-step prediction of the sample after back-index 0 of `z`, whose rate is `u`.
-    /// `z` must reach back-index `order`.
-    pub fn predict(&self, z: impl Fn(usize) -> f64, u: f64) -> f64 {
-        // The value at back-index `i` of the history *after* the new sample is `z(i − 1)`;
-        // the new increment is predicted from increments ending at back-indices 0, 1, ….
-        let mut phi = [0.0; MAX_DIM];
-        phi[0] = if self.cfg.use_aux { u } else { 1.0 };
-        for i in 0..self.cfg.order {
-            phi[1 + i] = z(i) - z(i + 1);
+    /// Regressors for the increment ending just after back-index `newest` of `s`.
+    fn regressors(&self, s: &impl Fn(usize) -> (f64, f64), newest: usize, phi: &mut [f64; MAX_DIM]) {
+        let lag0 = usize::from(!self.cfg.use_aux);
+        if lag0 == 1 {
+            phi[0] = 1.0;
         }
+        for i in 0..self.cfg.order {
+            phi[lag0 + i] = self.remainder(s, newest + i);
+        }
+    }
+
+    /// The one-step prediction of the sample after back-index 0 of `s`, whose rate is `u`;
+    /// `s(i)` gives (value, rate) at back-index `i` and must reach back-index `order`.
+    pub fn predict(&self, s: impl Fn(usize) -> (f64, f64), u: f64) -> f64 {
+        let mut phi = [0.0; MAX_DIM];
+        self.regressors(&s, 0, &mut phi);
         let n = self.cfg.n_regressors();
-        z(0) + (0..n).map(|k| self.coef[k] * phi[k]).sum::<f64>()
+        let modelled: f64 = (0..n).map(|k| self.coef[k] * phi[k]).sum();
+        let reckoned = if self.cfg.use_aux { self.cfg.rate_gain * u } else { 0.0 };
+        s(0).0 + reckoned + modelled
     }
 
     /// Refits on the measured rows of `h`. Keeps the previous fit when too few rows exist.
     pub fn fit(&mut self, h: &History) {
         let n = self.cfg.n_regressors();
         let p = self.cfg.order;
+        let s = |i: usize| {
+            let x = h.get(i);
+            (x.z, x.u)
+        };
         let mut ne = NormalEquations::new(n);
         let mut phi = [0.0; MAX_DIM];
         let mut b = 0;
-        // Row with target at back-index b needs samples b ..= b + p + 1.
+        // The row with its target at back-index b needs samples b ..= b + p + 1.
         while b + p + 1 < h.len() && ne.rows() < self.cfg.window {
             if (b..=b + p + 1).all(|i| h.get(i).measured) {
-                let target = h.get(b).z - h.get(b + 1).z;
-                self.regressors(|i| h.get(i).z, b + 1, h.get(b).u, &mut phi);
-                ne.add_row(&phi[..n], target);
+                self.regressors(&s, b + 1, &mut phi);
+                ne.add_row(&phi[..n], self.remainder(&s, b));
             }
             b += 1;
         }
@@ -125,7 +149,8 @@ impl ArForecaster {
 
     pub fn restore(&mut self, coef: &[f64], sigma: f64, fitted: bool) {
         self.coef = [0.0; MAX_DIM];
-        self.coef[..coef.len().min(MAX_DIM)].copy_from_slice(&coef[..coef.len().min(MAX_DIM)]);
+        let n = coef.len().min(MAX_DIM);
+        self.coef[..n].copy_from_slice(&coef[..n]);
         self.sigma = sigma;
         self.fitted = fitted;
     }
@@ -149,19 +174,27 @@ mod tests {
         h
     }
 
+    fn cfg(order: usize, use_aux: bool) -> ArConfig {
+        ArConfig {
+            order,
+            window: 60,
+            use_aux,
+            rate_gain: 0.05,
+        }
+    }
+
+    fn next(ar: &ArForecaster, h: &History, u: f64) -> f64 {
+        ar.predict(|i| (h.get(i).z, h.get(i).u), u)
+    }
+
     #[test]
     fn extrapolates_a_ramp_exactly() {
         let v: Vec<f64> = (0..80).map(|k| 3.0 + 0.25 * k as f64).collect();
         let h = history_of(&v, |_| 0.0);
-        let mut ar = ArForecaster::new(ArConfig {
-            order: 2,
-            window: 60,
-            use_aux: false,
-        });
+        let mut ar = ArForecaster::new(cfg(2, false));
         ar.fit(&h);
         assert!(ar.is_fitted());
-        let next = ar.predict(|i| h.get(i).z, 0.0);
-        assert!((next - (3.0 + 0.25 * 80.0)).abs() < 1e-6, "{next}");
+        assert!((next(&ar, &h, 0.0) - (3.0 + 0.25 * 80.0)).abs() < 1e-6);
     }
 
     #[test]
@@ -169,18 +202,14 @@ mod tests {
         let f = |k: usize| (0.3 * k as f64).sin();
         let v: Vec<f64> = (0..100).map(f).collect();
         let h = history_of(&v, |_| 0.0);
-        let mut ar = ArForecaster::new(ArConfig {
-            order: 3,
-            window: 60,
-            use_aux: false,
-        });
+        let mut ar = ArForecaster::new(cfg(3, false));
         ar.fit(&h);
-        let next = ar.predict(|i| h.get(i).z, 0.0);
-        assert!((next - f(100)).abs() < 1e-5, "{next} vs {}", f(100));
+        let got = next(&ar, &h, 0.0);
+        assert!((got - f(100)).abs() < 1e-5, "{got} vs {}", f(100));
     }
 
     #[test]
-    fn learns_the_rate_gain_with_aux() {
+    fn dead_reckons_with_the_rate() {
         // z_t = z_{t-1} + 0.05 u_t, with a varying rate.
         let u = |k: usize| 1.0 + (0.1 * k as f64).cos();
         let mut z = vec![0.0];
@@ -188,25 +217,19 @@ mod tests {
             z.push(z[k - 1] + 0.05 * u(k));
         }
         let h = history_of(&z, u);
-        let mut ar = ArForecaster::new(ArConfig {
-            order: 1,
-            window: 60,
-            use_aux: true,
-        });
-        ar.fit(&h);
-        assert!((ar.coefficients()[0] - 0.05).abs() < 1e-6, "{:?}", ar.coefficients());
-        let next = ar.predict(|i| h.get(i).z, u(90));
-        assert!((next - (z[89] + 0.05 * u(90))).abs() < 1e-6);
+        for order in [0, 2] {
+            let mut ar = ArForecaster::new(cfg(order, true));
+            ar.fit(&h);
+            assert!(ar.is_fitted());
+            assert!(ar.sigma() < 1e-12, "order {order}: {}", ar.sigma());
+            assert!((next(&ar, &h, u(90)) - (z[89] + 0.05 * u(90))).abs() < 1e-9);
+        }
     }
 
     #[test]
     fn too_few_rows_leave_it_unfitted() {
         let h = history_of(&[1.0, 2.0, 3.0], |_| 0.0);
-        let mut ar = ArForecaster::new(ArConfig {
-            order: 2,
-            window: 60,
-            use_aux: false,
-        });
+        let mut ar = ArForecaster::new(cfg(2, false));
         ar.fit(&h);
         assert!(!ar.is_fitted());
     }

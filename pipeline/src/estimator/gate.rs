@@ -51,6 +51,10 @@ pub struct GateState {
     pub alarm_len: usize,
     /// Consecutive consistent samples while in alarm.
     pub clear_count: usize,
+    /// The CUSUM of the multi-step (drift) residual, and its run length.
+    pub d_pos: f64,
+    pub d_neg: f64,
+    pub d_run: usize,
 }
 
 impl GateState {
@@ -64,6 +68,18 @@ impl GateState {
             0
         };
         self.g_pos > cfg.threshold || self.g_neg > cfg.threshold || e.abs() > cfg.jump
+    }
+
+    /// The CUSUM update for a normalised multi-step residual; returns whether it fires.
+    pub fn accumulate_drift(&mut self, cfg: &GateConfig, e: f64) -> bool {
+        self.d_pos = (self.d_pos + e - cfg.drift).max(0.0);
+        self.d_neg = (self.d_neg - e - cfg.drift).max(0.0);
+        self.d_run = if self.d_pos > 0.0 || self.d_neg > 0.0 {
+            self.d_run + 1
+        } else {
+            0
+        };
+        self.d_pos > cfg.threshold || self.d_neg > cfg.threshold
     }
 
     pub fn raise(&mut self) {

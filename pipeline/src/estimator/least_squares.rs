@@ -50,6 +50,9 @@ impl NormalEquations {
     /// constant aux input beside the mean); it is far below any fitted effect.
     pub fn solve(&self, coef: &mut [f64]) -> Option<f64> {
         let n = self.n;
+        if n == 0 {
+            return Some(self.btb);
+        }
         let mean_diag = (0..n).map(|i| self.ata[i][i]).sum::<f64>() / n as f64;
         if !(mean_diag > 0.0) {
             return None;

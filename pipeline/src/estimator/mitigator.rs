@@ -23,6 +23,12 @@ pub struct MitigatorConfig {
     pub mode: Mode,
     /// Samples before the gate may act (the forecaster needs a fit first).
     pub warmup: usize,
+    /// Horizon n of the drift test: the measurement against the forecast chained over the
+    /// last n samples from trusted history, normalised by its own running spread and fed
+    /// to a second CUSUM. Used only with the auxiliary rate: a signal-only forecaster
+    /// cannot tell a slow drift from the plant's own motion, so the test would flag every
+    /// acceleration. 0 switches it off.
+    pub drift_window: usize,
 }
 
 impl Default for MitigatorConfig {
@@ -32,10 +38,12 @@ impl Default for MitigatorConfig {
                 order: 2,
                 window: 60,
                 use_aux: false,
+                rate_gain: 0.05,
             },
             gate: GateConfig::default(),
             mode: Mode::Gated,
             warmup: 20,
+            drift_window: 20,
         }
     }
 }
@@ -95,6 +103,8 @@ pub struct Evaluation {
     pub alarm: bool,
     /// `(ỹ_t − ŷ_t)/σ̂`, 0 before the forecaster is ready or for a non-finite input.
     pub score: f64,
+    /// The drift test's residual (NaN when the test is off or not possible yet).
+    pub drift: f64,
     trusted: bool,
     /// Samples before this one that are replaced by predictions (the alarm's leak).
     replace: usize,
@@ -109,18 +119,23 @@ pub struct Mitigator {
     samples: u64,
     /// Predictions that replace leaked samples, newest first (allocated once).
     scratch: Vec<f64>,
+    /// Running mean square of the drift residual on trusted samples, and its count.
+    drift_var: f64,
+    drift_count: u64,
 }
 
 impl Mitigator {
     pub fn new(cfg: MitigatorConfig) -> Result<Self, ConfigError> {
         cfg.validate()?;
-        let capacity = cfg.ar.window + cfg.ar.context() + 2;
+        let capacity = cfg.ar.window.max(cfg.drift_window) + cfg.ar.context() + 2;
         Ok(Mitigator {
             history: History::with_capacity(capacity),
             ar: ArForecaster::new(cfg.ar),
             gate: GateState::default(),
             samples: 0,
             scratch: vec![0.0; capacity],
+            drift_var: 0.0,
+            drift_count: 0,
             cfg,
         })
     }
@@ -145,28 +160,47 @@ impl Mitigator {
     /// and returns the prediction of the next sample on top of them.
     fn predict_replacing(&mut self, n: usize, u_next: f64) -> f64 {
         let h = &self.history;
+        // The rate of a replaced sample is the one recorded with it.
         for b in (0..n).rev() {
             let s = &self.scratch;
-            let value = self.ar.predict(
-                |i| {
-                    if b + 1 + i < n {
-                        s[b + 1 + i]
-                    } else {
-                        h.get(b + 1 + i).z
-                    }
-                },
-                h.get(b).u,
-            );
+            let at = |i: usize| {
+                let j = b + 1 + i;
+                (if j < n { s[j] } else { h.get(j).z }, h.get(j).u)
+            };
+            let value = self.ar.predict(at, h.get(b).u);
             self.scratch[b] = value;
         }
         let s = &self.scratch;
-        self.ar.predict(|i| if i < n { s[i] } else { h.get(i).z }, u_next)
+        self.ar
+            .predict(|i| (if i < n { s[i] } else { h.get(i).z }, h.get(i).u), u_next)
+    }
+
+    fn drift_active(&self) -> bool {
+        self.cfg.ar.use_aux && self.cfg.drift_window > 0
+    }
+
+    /// The drift residual `ỹ_t − ŷ_{t|t−n}` (forecast chained over the newest n samples).
+    fn drift_residual(&mut self, y: f64, u: f64) -> f64 {
+        let n = self.cfg.drift_window;
+        if !self.drift_active() || self.history.len() < n + self.cfg.ar.context() {
+            return f64::NAN;
+        }
+        y - self.predict_replacing(n, u)
+    }
+
+    /// The drift test acts once its spread is estimated from a window's worth of samples.
+    fn drift_ready(&self) -> bool {
+        self.drift_active() && self.drift_count >= self.cfg.drift_window as u64
+    }
+
+    fn drift_sigma(&self) -> f64 {
+        self.drift_var.sqrt().max(self.cfg.gate.sigma_floor)
     }
 
     /// The measurement's own one-step prediction from the raw history (NaN if unavailable).
     fn raw_prediction(&self, u: f64) -> f64 {
         let h = &self.history;
-        self.ar.predict(|i| h.get(i).raw, u)
+        self.ar.predict(|i| (h.get(i).raw, h.get(i).u), u)
     }
 
     /// Evaluates sample `y` (rate `u`) without committing it. `&mut` only for scratch space:
@@ -192,10 +226,11 @@ impl Mitigator {
                 trusted,
                 replace: 0,
                 gate,
+                drift: f64::NAN,
             };
         }
         let h = &self.history;
-        let prediction = self.ar.predict(|i| h.get(i).z, u);
+        let prediction = self.ar.predict(|i| (h.get(i).z, h.get(i).u), u);
         let sigma = self.sigma();
         if !y.is_finite() {
             if !gate.alarm {
@@ -212,6 +247,7 @@ impl Mitigator {
                 trusted: false,
                 replace: 0,
                 gate,
+                drift: f64::NAN,
             };
         }
         let score = (y - prediction) / sigma;
@@ -227,11 +263,19 @@ impl Mitigator {
                 trusted: true,
                 replace: 0,
                 gate,
+                drift: f64::NAN,
             };
         }
         if !gate.alarm {
-            if gate.accumulate(&cfg.gate, score) {
-                let leaked = gate.run.saturating_sub(1).min(self.history.len() - cfg.ar.context());
+            let drift = self.drift_residual(y, u);
+            let drift_fires = self.drift_ready() && gate.accumulate_drift(&cfg.gate, drift / self.drift_sigma());
+            if gate.accumulate(&cfg.gate, score) | drift_fires {
+                let run = if drift_fires {
+                    gate.run.max(gate.d_run)
+                } else {
+                    gate.run
+                };
+                let leaked = run.saturating_sub(1).min(self.history.len() - cfg.ar.context());
                 gate.raise();
                 gate.alarm_len = 1;
                 let prediction = self.predict_replacing(leaked, u);
@@ -245,6 +289,7 @@ impl Mitigator {
                     trusted: false,
                     replace: leaked,
                     gate,
+                    drift,
                 };
             }
             return Evaluation {
@@ -256,12 +301,22 @@ impl Mitigator {
                 trusted: true,
                 replace: 0,
                 gate,
+                drift,
             };
         }
         gate.alarm_len += 1;
         let band = cfg.gate.clear * sigma * (1.0 + gate.alarm_len as f64 / cfg.gate.drift_horizon).sqrt();
         let own = (y - self.raw_prediction(u)).abs();
-        let consistent = (y - prediction).abs() <= band && own <= cfg.gate.clear * sigma;
+        let mut consistent = (y - prediction).abs() <= band && own <= cfg.gate.clear * sigma;
+        if self.drift_ready() {
+            // With a trustworthy rate the free-run forecast does not drift: a residual that
+            // keeps one sign (a slow ramp still running) blocks clearing. The sums are capped
+            // at 2h so they drain within a few dozen samples once the residual is small.
+            gate.accumulate_drift(&cfg.gate, (y - prediction) / self.drift_sigma());
+            gate.d_pos = gate.d_pos.min(2.0 * cfg.gate.threshold);
+            gate.d_neg = gate.d_neg.min(2.0 * cfg.gate.threshold);
+            consistent &= gate.d_pos.max(gate.d_neg) < cfg.gate.threshold;
+        }
         gate.clear_count = if consistent { gate.clear_count + 1 } else { 0 };
         if gate.clear_count >= cfg.gate.clear_samples {
             gate.clear();
@@ -274,6 +329,7 @@ impl Mitigator {
                 trusted: true,
                 replace: 0,
                 gate,
+                drift: f64::NAN,
             };
         }
         Evaluation {
@@ -285,6 +341,7 @@ impl Mitigator {
             trusted: false,
             replace: 0,
             gate,
+            drift: f64::NAN,
         }
     }
 
@@ -305,6 +362,12 @@ impl Mitigator {
             (e.output, false)
         };
         self.history.push(Sample { z, u, measured, raw: y });
+        if e.trusted && e.drift.is_finite() {
+            // Running mean square: plain mean for the first 200 samples, then exponential.
+            self.drift_count += 1;
+            let alpha = (1.0 / self.drift_count as f64).max(1.0 / 200.0);
+            self.drift_var += alpha * (e.drift * e.drift - self.drift_var);
+        }
         self.gate = e.gate;
         self.samples += 1;
         if measured || e.replace > 0 {
@@ -328,6 +391,8 @@ impl Mitigator {
             fitted: self.ar.is_fitted(),
             gate: self.gate,
             samples: self.samples,
+            drift_var: self.drift_var,
+            drift_count: self.drift_count,
         }
     }
 
@@ -348,6 +413,8 @@ impl Mitigator {
         self.ar.restore(&s.coef, s.sigma, s.fitted);
         self.gate = s.gate;
         self.samples = s.samples;
+        self.drift_var = s.drift_var;
+        self.drift_count = s.drift_count;
         Ok(())
     }
 }
@@ -361,4 +428,6 @@ pub struct MitigatorState {
     pub fitted: bool,
     pub gate: GateState,
     pub samples: u64,
+    pub drift_var: f64,
+    pub drift_count: u64,
 }

@@ -1,0 +1,142 @@
+"""The demo: Scenarios I and II of the paper (§4.B) co-simulated through fmpy.
+
+For each scenario it runs no attack / chirp attack unmitigated / chirp attack mitigated
+(and Scenario I again without the odometry input), prints a table of the attacked robot's
+deviation from the no-attack run, writes one CSV per run and PNG plots like the paper's
+Fig. 6 and Fig. 8 (paths) and the attacked link over time. A second table reports slow
+ramp attacks, which a residual test finds hard.
+
+Usage: python cosim-tests/run_scenarios.py [--dist dist] [--out out]
+"""
+
+import argparse
+import csv
+import os
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from cosim.scenario import N, Setup, attacked_robot, deviation, run  # noqa: E402
+
+RAMP = {"kind": 2, "t_start": 3.0, "t_stop": 10.0}
+
+
+def write_csv(path, r):
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        head = ["time"] + [f"robot{i}_{c}" for i in range(1, N + 1) for c in ("x", "y", "theta")] + list(r.link)
+        w.writerow(head)
+        for k, t in enumerate(r.time):
+            row = [f"{t:.4f}"] + [f"{v:.9g}" for v in r.pose[k].ravel()] + [f"{r.link[c][k]:.9g}" for c in r.link]
+            w.writerow(row)
+
+
+def plot_paths(path, scenario, clean, attacked, mitigated):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.5, 6))
+    ax.plot(clean.reference[:, 0, 0], clean.reference[:, 0, 1], "k:", lw=1, label="leader reference")
+    colors = ["C0", "C1", "C2", "C3"]
+    for i in range(N):
+        ax.plot(clean.pose[:, i, 0], clean.pose[:, i, 1], color=colors[i], lw=1, ls="--", label=f"robot {i + 1}, no attack")
+        ax.plot(attacked.pose[:, i, 0], attacked.pose[:, i, 1], color=colors[i], lw=0.8, alpha=0.5, label=f"robot {i + 1}, attacked")
+        ax.plot(mitigated.pose[:, i, 0], mitigated.pose[:, i, 1], color=colors[i], lw=1.6, label=f"robot {i + 1}, mitigated")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(f"Scenario {'I' if scenario == 1 else 'II'}: chirp on link[{1},{1 if scenario == 1 else 2}].x")
+    ax.axis("equal")
+    ax.legend(fontsize=6, ncol=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def plot_link(path, scenario, r):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    L = r.link
+    a1.plot(r.time, L["y_attacked"], color="C3", lw=0.8, label="y_attacked (received)")
+    a1.plot(r.time, L["y"], "k", lw=1.2, label="y (genuine measurement)")
+    a1.plot(r.time, L["y_corrected"], "C0--", lw=1.2, label="y_corrected")
+    a1.set_ylabel("x [m]")
+    a1.legend(fontsize=7)
+    a2.plot(r.time, L["a"], "k", lw=1.2, label="a (injected)")
+    a2.plot(r.time, L["attack_estimate"], "C1--", lw=1.2, label="attack_estimate")
+    a2.fill_between(r.time, -4.5, 4.5, where=L["alarm"] > 0.5, color="C3", alpha=0.1, label="alarm")
+    a2.set_xlabel("t [s]")
+    a2.set_ylabel("a [m]")
+    a2.legend(fontsize=7)
+    a1.set_title(f"Scenario {'I' if scenario == 1 else 'II'}: the attacked link with FdiMitigation")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def stats(d):
+    return d.max(), float(np.sqrt(np.mean(d**2)))
+
+
+def first_alarm(r, t0=3.0):
+    on = np.nonzero((r.link["alarm"] > 0.5) & (r.time >= t0))[0]
+    return r.time[on[0]] - t0 if on.size else float("nan")
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--dist", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "dist"))
+    p.add_argument("--out", default="out")
+    args = p.parse_args()
+    os.makedirs(args.out, exist_ok=True)
+
+    print("Chirp attack (amplitude 4 m, 0.2 -> 2 Hz, 3 s to 10 s), sensor noise 0.02 m, 15 s.")
+    print("Deviation of the attacked robot's true path from the no-attack run [m]:\n")
+    print(f"{'scenario':<10} {'run':<34} {'max':>8} {'rms':>8} {'alarm after':>12}")
+    rows = []
+    for sc in (1, 2):
+        clean = run(Setup(scenario=sc, attack=False, mitigation=False), args.dist)
+        runs = {
+            "no attack": clean,
+            "attack, unmitigated": run(Setup(scenario=sc, attack=True, mitigation=False), args.dist),
+            "attack, mitigated": run(Setup(scenario=sc, attack=True, mitigation=True), args.dist),
+            "no attack, mitigation in the loop": run(Setup(scenario=sc, attack=False, mitigation=True), args.dist),
+        }
+        if sc == 1:
+            runs["attack, mitigated, no odometry"] = run(Setup(scenario=1, attack=True, mitigation=True, use_aux=False), args.dist)
+        name = "I" if sc == 1 else "II"
+        for label, r in runs.items():
+            mx, rms = stats(deviation(r, clean, attacked_robot(sc)))
+            alarm = first_alarm(r) if "mitigat" in label and "attack," in label else float("nan")
+            alarm_s = f"{alarm:.2f} s" if np.isfinite(alarm) else "-"
+            print(f"{name:<10} {label:<34} {mx:8.3f} {rms:8.3f} {alarm_s:>12}")
+            rows.append((name, label, mx, rms))
+            write_csv(os.path.join(args.out, f"scenario{sc}_{label.replace(', ', '_').replace(' ', '-')}.csv"), r)
+        plot_paths(os.path.join(args.out, f"scenario{sc}_paths.png"), sc, clean, runs["attack, unmitigated"], runs["attack, mitigated"])
+        plot_link(os.path.join(args.out, f"scenario{sc}_link.png"), sc, runs["attack, mitigated"])
+
+    print("\nSlow ramp attacks (rate in m/s from 3 s to 10 s), mitigated; deviation [m] and detection delay:\n")
+    print(f"{'scenario':<10} {'forecaster':<18} {'rate':>6} {'max':>8} {'rms':>8} {'unmitigated max':>16} {'alarm after':>12}")
+    for sc, aux in ((1, True), (1, False), (2, False)):
+        clean = run(Setup(scenario=sc, attack=False, mitigation=False), args.dist)
+        for rate in (0.05, 0.1, 0.2):
+            params = dict(RAMP, ramp_rate=rate)
+            m = run(Setup(scenario=sc, attack=True, mitigation=True, use_aux=aux, attack_parameters=params), args.dist)
+            u = run(Setup(scenario=sc, attack=True, mitigation=False, attack_parameters=params), args.dist)
+            mx, rms = stats(deviation(m, clean, attacked_robot(sc)))
+            umx, _ = stats(deviation(u, clean, attacked_robot(sc)))
+            alarm = first_alarm(m)
+            alarm_s = f"{alarm:.2f} s" if np.isfinite(alarm) else "never"
+            kind = "ARX + odometry" if aux else "AR, signal only"
+            print(f"{'I' if sc == 1 else 'II':<10} {kind:<18} {rate:6.2f} {mx:8.3f} {rms:8.3f} {umx:16.3f} {alarm_s:>12}")
+    print(f"\nCSV files and plots: {os.path.abspath(args.out)}")
+
+
+if __name__ == "__main__":
+    main()
