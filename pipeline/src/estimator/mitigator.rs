@@ -111,6 +111,46 @@ pub struct Evaluation {
     gate: GateState,
 }
 
+impl Evaluation {
+    /// The measurement is trusted and passes through.
+    fn trusted(y: f64, prediction: f64, score: f64, gate: GateState, drift: f64) -> Self {
+        Evaluation {
+            output: y,
+            attack_estimate: 0.0,
+            prediction,
+            alarm: false,
+            score,
+            drift,
+            trusted: true,
+            replace: 0,
+            gate,
+        }
+    }
+
+    /// The measurement `y` is replaced by `prediction`; a non-finite `y` estimates no attack.
+    fn untrusted(prediction: f64, y: f64, score: f64, gate: GateState) -> Self {
+        let attack_estimate = if y.is_finite() { y - prediction } else { 0.0 };
+        Evaluation {
+            output: prediction,
+            attack_estimate,
+            prediction,
+            alarm: true,
+            score,
+            drift: f64::NAN,
+            trusted: false,
+            replace: 0,
+            gate,
+        }
+    }
+
+    fn with_estimate(self, attack_estimate: f64) -> Self {
+        Evaluation {
+            attack_estimate,
+            ..self
+        }
+    }
+}
+
 pub struct Mitigator {
     cfg: MitigatorConfig,
     history: History,
@@ -209,24 +249,17 @@ impl Mitigator {
         let cfg = self.cfg;
         let u = if cfg.ar.use_aux && u.is_finite() { u } else { 0.0 };
         let mut gate = self.gate;
-        let last = if self.history.is_empty() {
-            0.0
-        } else {
-            self.history.get(0).z
-        };
         if !self.ready() {
-            let trusted = y.is_finite();
-            let output = if trusted { y } else { last };
-            return Evaluation {
-                output,
-                attack_estimate: 0.0,
-                prediction: output,
-                alarm: !trusted,
-                score: 0.0,
-                trusted,
-                replace: 0,
-                gate,
-                drift: f64::NAN,
+            // Warm-up: nothing to test against yet; a non-finite sample holds the last value.
+            let last = if self.history.is_empty() {
+                0.0
+            } else {
+                self.history.get(0).z
+            };
+            return if y.is_finite() {
+                Evaluation::trusted(y, y, 0.0, gate, f64::NAN)
+            } else {
+                Evaluation::untrusted(last, f64::NAN, 0.0, gate)
             };
         }
         let h = &self.history;
@@ -238,70 +271,40 @@ impl Mitigator {
             }
             gate.alarm_len += 1;
             gate.clear_count = 0;
-            return Evaluation {
-                output: prediction,
-                attack_estimate: 0.0,
-                prediction,
-                alarm: true,
-                score: 0.0,
-                trusted: false,
-                replace: 0,
-                gate,
-                drift: f64::NAN,
-            };
+            return Evaluation::untrusted(prediction, f64::NAN, 0.0, gate);
         }
         let score = (y - prediction) / sigma;
         if cfg.mode == Mode::Paper {
+            // Eqs 3.15–3.16 literally; the CUSUM only reports.
             gate.accumulate(&cfg.gate, score);
             let alarm = gate.g_pos > cfg.gate.threshold || gate.g_neg > cfg.gate.threshold;
             return Evaluation {
-                output: prediction,
-                attack_estimate: y - prediction,
-                prediction,
                 alarm,
-                score,
-                trusted: true,
-                replace: 0,
-                gate,
-                drift: f64::NAN,
-            };
+                ..Evaluation::trusted(prediction, prediction, score, gate, f64::NAN)
+            }
+            .with_estimate(y - prediction);
         }
         if !gate.alarm {
             let drift = self.drift_residual(y, u);
             let drift_fires = self.drift_ready() && gate.accumulate_drift(&cfg.gate, drift / self.drift_sigma());
-            if gate.accumulate(&cfg.gate, score) | drift_fires {
-                let run = if drift_fires {
-                    gate.run.max(gate.d_run)
-                } else {
-                    gate.run
-                };
-                let leaked = run.saturating_sub(1).min(self.history.len() - cfg.ar.context());
-                gate.raise();
-                gate.alarm_len = 1;
-                let prediction = self.predict_replacing(leaked, u);
-                let score = (y - prediction) / sigma;
-                return Evaluation {
-                    output: prediction,
-                    attack_estimate: y - prediction,
-                    prediction,
-                    alarm: true,
-                    score,
-                    trusted: false,
-                    replace: leaked,
-                    gate,
-                    drift,
-                };
+            if !(gate.accumulate(&cfg.gate, score) | drift_fires) {
+                return Evaluation::trusted(y, prediction, score, gate, drift);
             }
+            // Raised: the samples the firing CUSUM had been accumulating were attacked too.
+            let run = if drift_fires {
+                gate.run.max(gate.d_run)
+            } else {
+                gate.run
+            };
+            let leaked = run.saturating_sub(1).min(self.history.len() - cfg.ar.context());
+            gate.raise();
+            gate.alarm_len = 1;
+            let prediction = self.predict_replacing(leaked, u);
+            let score = (y - prediction) / sigma;
             return Evaluation {
-                output: y,
-                attack_estimate: 0.0,
-                prediction,
-                alarm: false,
-                score,
-                trusted: true,
-                replace: 0,
-                gate,
+                replace: leaked,
                 drift,
+                ..Evaluation::untrusted(prediction, y, score, gate)
             };
         }
         gate.alarm_len += 1;
@@ -320,29 +323,9 @@ impl Mitigator {
         gate.clear_count = if consistent { gate.clear_count + 1 } else { 0 };
         if gate.clear_count >= cfg.gate.clear_samples {
             gate.clear();
-            return Evaluation {
-                output: y,
-                attack_estimate: 0.0,
-                prediction,
-                alarm: false,
-                score,
-                trusted: true,
-                replace: 0,
-                gate,
-                drift: f64::NAN,
-            };
+            return Evaluation::trusted(y, prediction, score, gate, f64::NAN);
         }
-        Evaluation {
-            output: prediction,
-            attack_estimate: y - prediction,
-            prediction,
-            alarm: true,
-            score,
-            trusted: false,
-            replace: 0,
-            gate,
-            drift: f64::NAN,
-        }
+        Evaluation::untrusted(prediction, y, score, gate)
     }
 
     /// Commits an evaluation of `(y, u)` made by [`Mitigator::evaluate`] on this state.
