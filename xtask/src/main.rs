@@ -1,8 +1,10 @@
 //! Project tasks: `cargo xtask model-description` writes `modelDescription/*.xml` from the
 //! variable tables; `cargo xtask package [--out DIR]` builds the release libraries and
 //! writes `DIR/{RobotFormation,AttackSource,FdiMitigation}.fmu` and `DIR/AttackMitigation.ssp`
-//! (default `DIR` = `dist`).
+//! (default `DIR` = `dist`); `cargo xtask bench-steps` prints the cost of one `fmi2DoStep`
+//! of each FMU.
 
+mod bench;
 mod zip;
 
 use std::path::{Path, PathBuf};
@@ -110,6 +112,7 @@ fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
         Some("model-description") => write_model_descriptions(),
+        Some("bench-steps") => bench::run(),
         Some("package") => {
             let out = match args.get(1).map(String::as_str) {
                 Some("--out") => args.get(2).map(PathBuf::from).unwrap_or_else(|| root().join("dist")),
@@ -117,7 +120,7 @@ fn main() -> ExitCode {
             };
             package(&out)
         }
-        _ => Err("usage: cargo xtask model-description | package [--out DIR]".into()),
+        _ => Err("usage: cargo xtask model-description | package [--out DIR] | bench-steps".into()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

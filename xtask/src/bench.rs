@@ -1,0 +1,132 @@
+//! `cargo xtask bench-steps`: the cost of one `fmi2DoStep` of each FMU, as a table.
+//!
+//! Each model runs behind the export layer's `Instance` (everything `fmi2DoStep` does
+//! except the pointer checks of the C ABI), one sample per step at T_s = 50 ms, with its
+//! inputs set before every step as a master would. The mean is over all steps; the worst
+//! single step matters too for a sampled-data block (DESIGN §4.7), so it is printed.
+
+use std::time::Instant;
+
+use fdi_mitigation::FdiMitigation;
+use fmi_export::instance::Instance;
+use fmi_export::logger::Logger;
+use fmi_export::{FmuModel, InstantiateContext};
+use plant::robot_formation::{link_vr, links, output_vr};
+use plant::{AttackSource, RobotFormation};
+
+const TS: f64 = 0.05;
+
+fn instance<M: FmuModel>() -> Instance<M> {
+    let mut inst =
+        Instance::<M>::new(Logger::new(None, "bench", false), InstantiateContext::default()).expect("instantiate");
+    inst.setup_experiment(None, 0.0, None).expect("setup");
+    inst.enter_initialization_mode();
+    inst.exit_initialization_mode().expect("initialise");
+    inst
+}
+
+fn vr<M: FmuModel>(name: &str) -> u32 {
+    M::variables()
+        .iter()
+        .find(|v| v.name == name)
+        .unwrap_or_else(|| panic!("{name}"))
+        .vr
+}
+
+struct Timing {
+    mean_us: f64,
+    p99_us: f64,
+    max_us: f64,
+}
+
+/// Times `steps` calls of `step(k)`.
+fn time(steps: usize, mut step: impl FnMut(usize)) -> Timing {
+    let mut ns: Vec<u128> = Vec::with_capacity(steps);
+    for k in 0..steps {
+        let t0 = Instant::now();
+        step(k);
+        ns.push(t0.elapsed().as_nanos());
+    }
+    let mean = ns.iter().sum::<u128>() as f64 / steps as f64 / 1e3;
+    ns.sort_unstable();
+    Timing {
+        mean_us: mean,
+        p99_us: ns[steps * 99 / 100] as f64 / 1e3,
+        max_us: *ns.last().unwrap() as f64 / 1e3,
+    }
+}
+
+fn chirp(t: f64) -> f64 {
+    let tau = t % 15.0 - 3.0;
+    if (0.0..7.0).contains(&tau) {
+        4.0 * (std::f64::consts::TAU * (0.2 * tau + 1.8 / 14.0 * tau * tau)).sin()
+    } else {
+        0.0
+    }
+}
+
+pub fn run() -> Result<(), String> {
+    let steps = 20_000;
+    let mut rows = Vec::new();
+
+    let mut robots = instance::<RobotFormation>();
+    let all_links = links();
+    rows.push((
+        "RobotFormation (4 robots, 26 link inputs set per step)",
+        time(steps, |k| {
+            for &(j, i) in &all_links {
+                for axis in 0..2 {
+                    let mut m = [0.0];
+                    robots
+                        .get_real(&[output_vr(j, if axis == 0 { "x_meas" } else { "y_meas" })], &mut m)
+                        .unwrap();
+                    robots.set_real(&[link_vr(j, i, axis)], &m).unwrap();
+                }
+            }
+            robots.do_step(k as f64 * TS, TS).unwrap();
+        }),
+    ));
+
+    let mut attack = instance::<AttackSource>();
+    let y = vr::<AttackSource>("y");
+    rows.push((
+        "AttackSource (chirp)",
+        time(steps, |k| {
+            attack.set_real(&[y], &[0.1 * k as f64]).unwrap();
+            attack.do_step(k as f64 * TS, TS).unwrap();
+        }),
+    ));
+
+    for (label, use_aux) in [
+        ("FdiMitigation, signal only (AR)", false),
+        ("FdiMitigation, with aux_rate (ARX + drift test)", true),
+    ] {
+        let mut m =
+            Instance::<FdiMitigation>::new(Logger::new(None, "bench", false), InstantiateContext::default()).unwrap();
+        m.setup_experiment(None, 0.0, None).unwrap();
+        m.set_boolean(&[vr::<FdiMitigation>("use_aux_rate")], &[use_aux])
+            .unwrap();
+        m.enter_initialization_mode();
+        m.exit_initialization_mode().unwrap();
+        let (ym, aux) = (vr::<FdiMitigation>("y_measured"), vr::<FdiMitigation>("aux_rate"));
+        // A robot at 0.48 m/s with the paper's chirp repeating every 15 s: nominal and alarm steps.
+        rows.push((
+            label,
+            time(steps, |k| {
+                let t = k as f64 * TS;
+                let noise = 0.02 * ((k as f64 * 12.9898).sin() * 43758.5453).fract();
+                m.set_real(&[ym, aux], &[40.0 - 0.48 * t + noise + chirp(t), -0.48])
+                    .unwrap();
+                m.do_step(t, TS).unwrap();
+            }),
+        ));
+    }
+
+    println!("Cost of one fmi2DoStep (one sample, T_s = 50 ms, inputs set before each step), {steps} steps each:\n");
+    println!("| FMU | mean [µs] | p99 [µs] | max [µs] |");
+    println!("|---|---:|---:|---:|");
+    for (label, t) in rows {
+        println!("| {label} | {:.2} | {:.2} | {:.2} |", t.mean_us, t.p99_us, t.max_us);
+    }
+    Ok(())
+}
