@@ -89,6 +89,15 @@ def first_alarm(r, t0=3.0):
     return r.time[on[0]] - t0 if on.size else float("nan")
 
 
+def cleared_after(r, t_end=10.0):
+    """Seconds from the attack's end to the last alarm edge (NaN if it never clears)."""
+    alarm = r.link["alarm"] > 0.5
+    if alarm[-1]:
+        return float("nan")
+    on = np.nonzero(alarm)[0]
+    return r.time[on[-1] + 1] - t_end if on.size else float("nan")
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--dist", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "dist"))
@@ -98,7 +107,7 @@ def main():
 
     print("Chirp attack (amplitude 4 m, 0.2 -> 2 Hz, 3 s to 10 s), sensor noise 0.02 m, 15 s.")
     print("Deviation of the attacked robot's true path from the no-attack run [m]:\n")
-    print(f"{'scenario':<10} {'run':<34} {'max':>8} {'rms':>8} {'alarm after':>12}")
+    print(f"{'scenario':<10} {'run':<34} {'max':>8} {'rms':>8} {'alarm after':>12} {'clears after end':>17}")
     rows = []
     for sc in (1, 2):
         clean = run(Setup(scenario=sc, attack=False, mitigation=False), args.dist)
@@ -113,9 +122,12 @@ def main():
         name = "I" if sc == 1 else "II"
         for label, r in runs.items():
             mx, rms = stats(deviation(r, clean, attacked_robot(sc)))
-            alarm = first_alarm(r) if "mitigat" in label and "attack," in label else float("nan")
+            attacked_mitigated = "mitigat" in label and "attack," in label
+            alarm = first_alarm(r) if attacked_mitigated else float("nan")
+            clear = cleared_after(r) if attacked_mitigated else float("nan")
             alarm_s = f"{alarm:.2f} s" if np.isfinite(alarm) else "-"
-            print(f"{name:<10} {label:<34} {mx:8.3f} {rms:8.3f} {alarm_s:>12}")
+            clear_s = f"{clear:.2f} s" if np.isfinite(clear) else "-"
+            print(f"{name:<10} {label:<34} {mx:8.3f} {rms:8.3f} {alarm_s:>12} {clear_s:>17}")
             rows.append((name, label, mx, rms))
             write_csv(os.path.join(args.out, f"scenario{sc}_{label.replace(', ', '_').replace(' ', '-')}.csv"), r)
         plot_paths(os.path.join(args.out, f"scenario{sc}_paths.png"), sc, clean, runs["attack, unmitigated"], runs["attack, mitigated"])

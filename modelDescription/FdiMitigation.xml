@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table in Rust by `cargo xtask model-description`; do not edit. -->
-<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{639daea1-e0fa-7613-c30f-682c6620437e}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{d7217dd0-e94f-eb22-6c7f-5d18651cae8f}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FdiMitigation" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s"><BaseUnit s="1"/></Unit>
@@ -39,7 +39,7 @@
       <Integer start="60" min="1" max="100000"/>
     </ScalarVariable>
     <!-- 5 -->
-    <ScalarVariable name="use_aux_rate" valueReference="4" description="Use aux_rate (the rate of the measured quantity from an independent source, e.g. wheel odometry) as a regressor" causality="parameter" variability="fixed">
+    <ScalarVariable name="use_aux_rate" valueReference="4" description="Dead-reckon with aux_rate (the rate of the measured quantity from an independent source, e.g. wheel odometry) and enable the drift test" causality="parameter" variability="fixed">
       <Boolean start="false"/>
     </ScalarVariable>
     <!-- 6 -->

@@ -132,7 +132,7 @@ impl FmuModel for FdiMitigation {
             Variable::real_parameter("sample_period", vr::SAMPLE_PERIOD, 0.05, "s", "Sampling period Ts of the measured signal: one sample per period"),
             Variable::integer_parameter("ar_order", vr::AR_ORDER, d.ar.order as i32, "Order p of the least-squares AR forecaster (on increments)").integer_range(Some(0), Some(fdi_pipeline::estimator::MAX_ORDER as i32)),
             Variable::integer_parameter("window", vr::WINDOW, d.ar.window as i32, "Rows of trusted history the forecaster is fitted on (the paper's window k)").integer_range(Some(1), Some(100_000)),
-            Variable::boolean_parameter("use_aux_rate", vr::USE_AUX_RATE, d.ar.use_aux, "Use aux_rate (the rate of the measured quantity from an independent source, e.g. wheel odometry) as a regressor"),
+            Variable::boolean_parameter("use_aux_rate", vr::USE_AUX_RATE, d.ar.use_aux, "Dead-reckon with aux_rate (the rate of the measured quantity from an independent source, e.g. wheel odometry) and enable the drift test"),
             Variable::enum_parameter("mode", vr::MODE, "MitigationMode", 0, "0=gated (trusted history, residual gate), 1=paper (literal eqs 3.15-3.16)"),
             Variable::real_parameter("cusum_drift", vr::CUSUM_DRIFT, d.gate.drift, "", "CUSUM drift kappa, in residual standard deviations"),
             Variable::real_parameter("cusum_threshold", vr::CUSUM_THRESHOLD, d.gate.threshold, "", "CUSUM decision threshold h, in residual standard deviations"),
