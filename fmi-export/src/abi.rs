@@ -337,10 +337,11 @@ pub unsafe fn get_boolean<M: FmuModel>(
         with_instance::<M>(c, Call::Get, |inst| {
             let vrs = slice(vr, n, "vr")?;
             let out = slice_mut(value, n, "value")?;
-            let mut b = vec![false; vrs.len()];
-            inst.get_boolean(vrs, &mut b)?;
-            for (o, x) in out.iter_mut().zip(b) {
-                *o = if x { FMI2_TRUE } else { FMI2_FALSE };
+            // One at a time into the C array: no allocation on this per-step path.
+            for (&r, o) in vrs.iter().zip(out.iter_mut()) {
+                let mut b = [false];
+                inst.get_boolean(&[r], &mut b)?;
+                *o = if b[0] { FMI2_TRUE } else { FMI2_FALSE };
             }
             Ok(fmi2Status::OK)
         })
