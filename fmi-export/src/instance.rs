@@ -305,14 +305,16 @@ impl<M: FmuModel> Instance<M> {
             let v = self.lookup(vr, ValueKind::Integer)?;
             self.check_settable(v)?;
             match &v.var_type {
-                VarType::Integer { min, max, .. } => {
-                    if min.is_some_and(|lo| x < lo) || max.is_some_and(|hi| x > hi) {
-                        return Err(FmiError::OutOfRange {
-                            name: v.name.clone(),
-                            value: x.to_string(),
-                            bound: format!("[{min:?}, {max:?}]"),
-                        });
-                    }
+                VarType::Integer { min, max, .. } if min.is_some_and(|lo| x < lo) || max.is_some_and(|hi| x > hi) => {
+                    let bounds: Vec<String> = [min.map(|m| format!("min = {m}")), max.map(|m| format!("max = {m}"))]
+                        .into_iter()
+                        .flatten()
+                        .collect();
+                    return Err(FmiError::OutOfRange {
+                        name: v.name.clone(),
+                        value: x.to_string(),
+                        bound: bounds.join(", "),
+                    });
                 }
                 VarType::Enumeration { type_name, .. } => {
                     let items = self.table.enumeration(type_name);

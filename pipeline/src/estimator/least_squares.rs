@@ -54,7 +54,7 @@ impl NormalEquations {
             return Some(self.btb);
         }
         let mean_diag = (0..n).map(|i| self.ata[i][i]).sum::<f64>() / n as f64;
-        if !(mean_diag > 0.0) {
+        if mean_diag.is_nan() || mean_diag <= 0.0 {
             return None;
         }
         let ridge = 1e-9 * mean_diag;
