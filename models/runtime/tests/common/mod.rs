@@ -1,0 +1,31 @@
+//! What the parity and config tests share: where the committed models are, the named
+//! tolerances, and loading the stored tensors.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+use fdi_models::npy::{self, Array};
+use fdi_models::SelectionConfig;
+
+/// The committed `models/` folder (selection.json, onnx/, tensors/).
+pub fn models_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+pub fn config() -> SelectionConfig {
+    let text = std::fs::read_to_string(models_dir().join("selection.json")).expect("models/selection.json");
+    SelectionConfig::from_json(&text).expect("selection.json is valid")
+}
+
+pub fn tensor(relative: &str) -> Array {
+    let path = models_dir().join(relative);
+    npy::parse(&std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display())))
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// Forecasters: tract against PyTorch (both f32 inside the graph), in units of the
+/// window's spread (the networks see standardised windows, so f32 rounding of the
+/// standardised prediction scales with it).
+pub const FORECAST_CLOSE: f64 = 1e-5;
+/// Classifier confidences (softmax outputs in [0, 1]), absolute.
+pub const CONFIDENCE_CLOSE: f64 = 1e-5;

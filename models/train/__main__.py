@@ -1,0 +1,57 @@
+"""`python -m models.train all` reproduces every committed model and number:
+
+1. `forecasters`   the five networks, AR(p), persistence; ONNX + parity tensors
+2. `classifier`    the complexity classifier CNN at ζ = 32, 64 and 128
+3. `times`         `cargo run --release -p fdi-models --bin measure-times` (Rust/tract)
+4. `sweep-times`   tract time at ζ = 227 (an untrained export, not committed)
+5. `select`        assignment (eq 3.12), τ_c, selection (eq 3.13) -> models/selection.json
+6. `report`        models/REPORT.md
+
+Each step is also `python -m models.train STEP [args]`. The data comes from the Rust
+generator (`stage1 generate`), run by the steps that need it.
+"""
+
+import os
+import subprocess
+import sys
+
+from . import report, select, sweep, train_classifier, train_forecasters
+from .common import REPO
+
+STEPS = {
+    "forecasters": train_forecasters.main,
+    "classifier": train_classifier.main,
+    "sweep-times": sweep.main,
+    "select": select.main,
+    "report": lambda argv: report.main(),
+}
+
+
+def times(argv):
+    cmd = ["cargo", "run", "--release", "-q", "-p", "fdi-models", "--bin", "measure-times", "--", *argv]
+    print("$", " ".join(cmd), flush=True)
+    subprocess.run(cmd, cwd=REPO, check=True, env=os.environ.copy())
+
+
+STEPS["times"] = times
+
+
+def main():
+    if len(sys.argv) < 2 or sys.argv[1] not in [*STEPS, "all"]:
+        print(__doc__)
+        sys.exit(2)
+    step, argv = sys.argv[1], sys.argv[2:]
+    if step != "all":
+        STEPS[step](argv)
+        return
+    train_forecasters.main([])
+    for zeta in ("32", "64", "128"):
+        train_classifier.main(["--zeta", zeta])
+    times([])
+    sweep.main(["--zeta", "227"])
+    select.main([])
+    report.main()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,72 @@
+"""Training loops: seeded, progress bars, GPU when present, best validation epoch kept."""
+
+import copy
+import time
+
+import numpy as np
+import torch
+from torch import nn
+from tqdm import tqdm
+
+from .common import device, seed_everything
+
+
+def batches(n: int, size: int, shuffle: bool, generator: np.random.Generator):
+    order = generator.permutation(n) if shuffle else np.arange(n)
+    for start in range(0, n, size):
+        yield order[start : start + size]
+
+
+@torch.no_grad()
+def predict(model: nn.Module, x: np.ndarray, batch: int = 1024) -> np.ndarray:
+    model.eval()
+    dev = next(model.parameters()).device  # wherever the model is (exports run on CPU)
+    out = [model(torch.as_tensor(x[i : i + batch], device=dev)).cpu().numpy()
+           for i in range(0, len(x), batch)]
+    return np.concatenate(out)
+
+
+def train(model: nn.Module, name: str, x_train, y_train, x_val, y_val, loss_fn,
+          epochs: int, batch: int, lr: float, seed: int) -> dict:
+    """Adam with a one-cycle schedule; returns the timing and the loss history.
+
+    The weights of the epoch with the lowest validation loss are loaded at the end.
+    """
+    seed_everything(seed)
+    dev = device()
+    model.to(dev)
+    optimiser = torch.optim.Adam(model.parameters(), lr=lr)
+    steps = epochs * ((len(x_train) + batch - 1) // batch)
+    schedule = torch.optim.lr_scheduler.OneCycleLR(optimiser, max_lr=lr, total_steps=steps)
+    generator = np.random.default_rng(seed)
+    xv = torch.as_tensor(x_val, device=dev)
+    yv = torch.as_tensor(y_val, device=dev)
+    best = (float("inf"), None, -1)
+    history = []
+    start = time.perf_counter()
+    bar = tqdm(range(epochs), desc=name, unit="epoch")
+    for epoch in bar:
+        model.train()
+        total = 0.0
+        for idx in batches(len(x_train), batch, True, generator):
+            xb = torch.as_tensor(x_train[idx], device=dev)
+            yb = torch.as_tensor(y_train[idx], device=dev)
+            optimiser.zero_grad()
+            loss = loss_fn(model(xb), yb)
+            loss.backward()
+            optimiser.step()
+            schedule.step()
+            total += loss.item() * len(idx)
+        model.eval()
+        with torch.no_grad():
+            val = sum(loss_fn(model(xv[i : i + 512]), yv[i : i + 512]).item() * len(yv[i : i + 512])
+                      for i in range(0, len(xv), 512)) / len(xv)
+        history.append({"epoch": epoch + 1, "train_loss": total / len(x_train), "val_loss": val})
+        bar.set_postfix(train=f"{total / len(x_train):.4f}", val=f"{val:.4f}")
+        if val < best[0]:
+            best = (val, copy.deepcopy(model.state_dict()), epoch + 1)
+    seconds = time.perf_counter() - start
+    model.load_state_dict(best[1])
+    model.eval()
+    return {"train_seconds": round(seconds, 1), "device": str(dev), "threads": torch.get_num_threads(),
+            "epochs": epochs, "best_epoch": best[2], "best_val_loss": best[0], "history": history}

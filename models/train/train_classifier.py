@@ -1,0 +1,94 @@
+"""Step `classifier --zeta Z`: trains the complexity classifier CNN on the generator's
+multichannel scalogram images, labelled by their generating class, and exports it.
+
+Labels: Stage I found that the OIPE levels do not separate the three classes on our data
+(pipeline/STAGE1.md), so the classifier learns the honest label, the generating class of
+the samples an image spans (its majority; `image_class` in the generator's manifest).
+
+Writes models/onnx/classifier_zeta<Z>.onnx, models/tensors/classifier_zeta<Z>_*.npy,
+out/models/classifier_zeta<Z>.npz (validation and test confidences) and the section
+`classifier` of models/results.json.
+"""
+
+import argparse
+
+import numpy as np
+import torch
+from torch import nn
+
+from . import data, export
+from .classifier import ComplexityClassifier, WithSoftmax
+from .common import SEED, WORK, load_json, RESULTS, seed_everything, update_results
+from .fit import predict, train
+from .forecasters import parameter_count
+
+EPOCHS = {32: 12, 64: 8, 128: 5, 227: 3}
+PARITY_IMAGES = {32: 6, 64: 3, 128: 2, 227: 1}
+
+
+def confusion(pred: np.ndarray, actual: np.ndarray, r: int = 3) -> list:
+    """Rows = predicted class, columns = actual class (the paper's Table 4.2 layout)."""
+    m = np.zeros((r, r), dtype=int)
+    for p, a in zip(pred, actual):
+        m[p, a] += 1
+    return m.tolist()
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--zeta", type=int, default=32)
+    parser.add_argument("--epochs", type=int)
+    parser.add_argument("--batch", type=int, default=64)
+    parser.add_argument("--lr", type=float, default=1e-3)
+    args = parser.parse_args(argv)
+    zeta = args.zeta
+    epochs = args.epochs or EPOCHS.get(zeta, 5)
+
+    data.generate(zeta)
+    images = {p: data.load(zeta, p, "images") for p in data.PARTS}
+    labels = {p: data.load(zeta, p, "image_class").astype(np.int64) - 1 for p in data.PARTS}
+    offset = float(images["train"].mean())
+    scale = float(images["train"].std())
+    norm = {p: ((images[p] - offset) / scale).astype(np.float32) for p in data.PARTS}
+
+    seed_everything(SEED)
+    net = ComplexityClassifier(zeta, in_channels=images["train"].shape[1])
+    info = train(net, f"classifier ζ={zeta}", norm["train"], labels["train"], norm["validation"],
+                 labels["validation"], nn.CrossEntropyLoss(), epochs, args.batch, args.lr, SEED)
+    net.cpu()
+    (WORK / "checkpoints").mkdir(parents=True, exist_ok=True)
+    torch.save(net.state_dict(), WORK / "checkpoints" / f"classifier_zeta{zeta}.pt")
+    exported = WithSoftmax(net).eval()
+    conf = {p: predict(exported, norm[p], batch=128) for p in ("validation", "test")}
+    name = f"classifier_zeta{zeta}"
+    np.savez(WORK / f"{name}.npz", **{f"{p}/confidence": c for p, c in conf.items()},
+             **{f"{p}/label": labels[p] for p in data.PARTS},
+             **{f"{p}/end": data.load(zeta, p, "image_end") for p in data.PARTS},
+             **{f"{p}/pure": data.load(zeta, p, "image_pure") for p in data.PARTS})
+    info["onnx"] = export.export(exported, torch.zeros(1, *images["train"].shape[1:]), name, "image", "confidence")
+    # Parity on the least confident test images: a saturated softmax (1.0, 0.0, 0.0)
+    # would hide most differences between tract and PyTorch.
+    pick = np.sort(np.argsort(conf["test"].max(axis=1), kind="stable")[: PARITY_IMAGES.get(zeta, 1)])
+    info["tensors"] = export.store_tensors(name, images["test"][pick].astype(np.float32),
+                                           conf["test"][pick].astype(np.float32))
+    info["normalisation"] = {"offset": offset, "scale": scale}
+    info["parameters"] = parameter_count(net)
+    info["zeta"] = zeta
+    info["channels"] = int(images["train"].shape[1])
+    for p in ("validation", "test"):
+        pred = conf[p].argmax(axis=1)
+        info[f"{p}_accuracy"] = float((pred == labels[p]).mean() * 100)
+        info[f"{p}_confusion"] = confusion(pred, labels[p])
+        pure = data.load(zeta, p, "image_pure").astype(bool)
+        info[f"{p}_accuracy_pure"] = float((pred[pure] == labels[p][pure]).mean() * 100)
+        info[f"{p}_images"] = int(len(pred))
+    info.pop("history", None)
+    section = load_json(RESULTS, default={}).get("classifier", {})
+    section[str(zeta)] = info
+    update_results("classifier", section)
+    print(f"ζ={zeta}: validation {info['validation_accuracy']:.2f} %, test {info['test_accuracy']:.2f} %, "
+          f"{info['train_seconds']} s")
+
+
+if __name__ == "__main__":
+    main()
