@@ -60,10 +60,17 @@ impl FmuModel for Fragile {
     }
 }
 
+/// The instance name and GUID as C strings.
+fn names() -> (CString, CString) {
+    (
+        CString::new("fragile").unwrap(),
+        CString::new(fmi_export::variables::guid::<Fragile>()).unwrap(),
+    )
+}
+
 #[test]
 fn a_panic_in_the_model_becomes_fatal_and_only_free_remains() {
-    let name = CString::new("fragile").unwrap();
-    let guid = CString::new(fmi_export::variables::guid::<Fragile>()).unwrap();
+    let (name, guid) = names();
     // SAFETY: valid C strings, no callbacks (NULL is accepted: nothing is logged), and the
     // component is used only until fmi2FreeInstance below.
     unsafe {
@@ -102,8 +109,7 @@ fn a_panic_in_the_model_becomes_fatal_and_only_free_remains() {
 
 #[test]
 fn null_pointers_are_refused_not_dereferenced() {
-    let name = CString::new("fragile").unwrap();
-    let guid = CString::new(fmi_export::variables::guid::<Fragile>()).unwrap();
+    let (name, guid) = names();
     // SAFETY: as above; the NULL arrays are what is under test and must not be read.
     unsafe {
         assert_eq!(

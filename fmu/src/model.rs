@@ -17,7 +17,7 @@
 //! and `selected_model` the index of the AR forecaster (1).
 
 use fdi_pipeline::estimator::{
-    model_index, Evaluation, GateState, Mitigator, MitigatorConfig, MitigatorState, Mode, Sample,
+    model_index, Cusum, Evaluation, GateState, Mitigator, MitigatorConfig, MitigatorState, Mode, Sample,
 };
 use fmi_export::{
     DefaultExperiment, EnumerationType, Experiment, FmuModel, InstantiateContext, Log, ModelError, ModelInfo,
@@ -341,10 +341,10 @@ impl FmuModel for FdiMitigation {
             w.bool(s.fitted);
             let g = s.gate;
             w.bool(g.alarm);
-            for x in [g.g_pos, g.g_neg, g.d_pos, g.d_neg] {
+            for x in [g.step.pos, g.step.neg, g.drift.pos, g.drift.neg] {
                 w.f64(x);
             }
-            for n in [g.run, g.alarm_len, g.clear_count, g.d_run] {
+            for n in [g.step.run, g.alarm_len, g.clear_count, g.drift.run] {
                 w.usize(n);
             }
             w.u64(s.samples);
@@ -405,14 +405,18 @@ impl FmuModel for FdiMitigation {
             let (run, alarm_len, clear_count, d_run) = (r.usize()?, r.usize()?, r.usize()?, r.usize()?);
             let gate = GateState {
                 alarm,
-                g_pos,
-                g_neg,
-                run,
+                step: Cusum {
+                    pos: g_pos,
+                    neg: g_neg,
+                    run,
+                },
+                drift: Cusum {
+                    pos: d_pos,
+                    neg: d_neg,
+                    run: d_run,
+                },
                 alarm_len,
                 clear_count,
-                d_pos,
-                d_neg,
-                d_run,
             };
             let samples = r.u64()?;
             let (drift_var, drift_count) = (r.f64()?, r.u64()?);

@@ -39,47 +39,51 @@ impl Default for GateConfig {
     }
 }
 
-/// The gate's state between samples.
+/// A two-sided CUSUM on a normalised residual, with the length of its current run.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct GateState {
-    pub alarm: bool,
-    pub g_pos: f64,
-    pub g_neg: f64,
-    /// Consecutive samples with a non-zero CUSUM sum (what leaked in before an alarm).
+pub struct Cusum {
+    pub pos: f64,
+    pub neg: f64,
+    /// Consecutive samples with a non-zero sum (what leaked in before an alarm).
     pub run: usize,
-    /// Samples since the alarm was raised.
-    pub alarm_len: usize,
-    /// Consecutive consistent samples while in alarm.
-    pub clear_count: usize,
-    /// The CUSUM of the multi-step (drift) residual, and its run length.
-    pub d_pos: f64,
-    pub d_neg: f64,
-    pub d_run: usize,
 }
 
-impl GateState {
-    /// The CUSUM update for a normalised residual `e`; returns whether it fires.
-    pub fn accumulate(&mut self, cfg: &GateConfig, e: f64) -> bool {
-        self.g_pos = (self.g_pos + e - cfg.drift).max(0.0);
-        self.g_neg = (self.g_neg - e - cfg.drift).max(0.0);
-        self.run = if self.g_pos > 0.0 || self.g_neg > 0.0 {
+impl Cusum {
+    /// Adds residual `e` (drift κ subtracted); returns whether a sum exceeds h.
+    pub fn update(&mut self, cfg: &GateConfig, e: f64) -> bool {
+        self.pos = (self.pos + e - cfg.drift).max(0.0);
+        self.neg = (self.neg - e - cfg.drift).max(0.0);
+        self.run = if self.pos > 0.0 || self.neg > 0.0 {
             self.run + 1
         } else {
             0
         };
-        self.g_pos > cfg.threshold || self.g_neg > cfg.threshold || e.abs() > cfg.jump
+        self.pos > cfg.threshold || self.neg > cfg.threshold
     }
 
-    /// The CUSUM update for a normalised multi-step residual; returns whether it fires.
-    pub fn accumulate_drift(&mut self, cfg: &GateConfig, e: f64) -> bool {
-        self.d_pos = (self.d_pos + e - cfg.drift).max(0.0);
-        self.d_neg = (self.d_neg - e - cfg.drift).max(0.0);
-        self.d_run = if self.d_pos > 0.0 || self.d_neg > 0.0 {
-            self.d_run + 1
-        } else {
-            0
-        };
-        self.d_pos > cfg.threshold || self.d_neg > cfg.threshold
+    pub fn largest(&self) -> f64 {
+        self.pos.max(self.neg)
+    }
+}
+
+/// The gate's state between samples.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct GateState {
+    pub alarm: bool,
+    /// CUSUM of the one-step residual.
+    pub step: Cusum,
+    /// CUSUM of the multi-step (drift) residual; in alarm, of the free-run residual.
+    pub drift: Cusum,
+    /// Samples since the alarm was raised.
+    pub alarm_len: usize,
+    /// Consecutive consistent samples while in alarm.
+    pub clear_count: usize,
+}
+
+impl GateState {
+    /// The one-step test: the CUSUM, or a single residual beyond the jump threshold.
+    pub fn accumulate(&mut self, cfg: &GateConfig, e: f64) -> bool {
+        self.step.update(cfg, e) | (e.abs() > cfg.jump)
     }
 
     pub fn raise(&mut self) {

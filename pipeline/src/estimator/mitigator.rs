@@ -277,7 +277,7 @@ impl Mitigator {
         if cfg.mode == Mode::Paper {
             // Eqs 3.15–3.16 literally; the CUSUM only reports.
             gate.accumulate(&cfg.gate, score);
-            let alarm = gate.g_pos > cfg.gate.threshold || gate.g_neg > cfg.gate.threshold;
+            let alarm = gate.step.largest() > cfg.gate.threshold;
             return Evaluation {
                 alarm,
                 ..Evaluation::trusted(prediction, prediction, score, gate, f64::NAN)
@@ -286,15 +286,15 @@ impl Mitigator {
         }
         if !gate.alarm {
             let drift = self.drift_residual(y, u);
-            let drift_fires = self.drift_ready() && gate.accumulate_drift(&cfg.gate, drift / self.drift_sigma());
+            let drift_fires = self.drift_ready() && gate.drift.update(&cfg.gate, drift / self.drift_sigma());
             if !(gate.accumulate(&cfg.gate, score) | drift_fires) {
                 return Evaluation::trusted(y, prediction, score, gate, drift);
             }
             // Raised: the samples the firing CUSUM had been accumulating were attacked too.
             let run = if drift_fires {
-                gate.run.max(gate.d_run)
+                gate.step.run.max(gate.drift.run)
             } else {
-                gate.run
+                gate.step.run
             };
             let leaked = run.saturating_sub(1).min(self.history.len() - cfg.ar.context());
             gate.raise();
@@ -315,10 +315,10 @@ impl Mitigator {
             // With a trustworthy rate the free-run forecast does not drift: a residual that
             // keeps one sign (a slow ramp still running) blocks clearing. The sums are capped
             // at 2h so they drain within a few dozen samples once the residual is small.
-            gate.accumulate_drift(&cfg.gate, (y - prediction) / self.drift_sigma());
-            gate.d_pos = gate.d_pos.min(2.0 * cfg.gate.threshold);
-            gate.d_neg = gate.d_neg.min(2.0 * cfg.gate.threshold);
-            consistent &= gate.d_pos.max(gate.d_neg) < cfg.gate.threshold;
+            gate.drift.update(&cfg.gate, (y - prediction) / self.drift_sigma());
+            gate.drift.pos = gate.drift.pos.min(2.0 * cfg.gate.threshold);
+            gate.drift.neg = gate.drift.neg.min(2.0 * cfg.gate.threshold);
+            consistent &= gate.drift.largest() < cfg.gate.threshold;
         }
         gate.clear_count = if consistent { gate.clear_count + 1 } else { 0 };
         if gate.clear_count >= cfg.gate.clear_samples {

@@ -21,7 +21,7 @@ mod mitigator;
 
 pub use ar::{ArConfig, ArForecaster, MAX_ORDER};
 pub use gate::GateConfig;
-pub use gate::GateState;
+pub use gate::{Cusum, GateState};
 pub use history::History;
 pub use history::Sample;
 pub use mitigator::{ConfigError, Evaluation, Mitigator, MitigatorConfig, MitigatorState, Mode};
