@@ -68,21 +68,33 @@ fn names() -> (CString, CString) {
     )
 }
 
+/// `fmi2Instantiate` for Co-Simulation without callbacks or resources.
+///
+/// # Safety
+/// The returned component must be freed once and not used afterwards.
+unsafe fn instantiate(name: &CString, guid: &CString) -> fmi_export::types::fmi2Component {
+    // SAFETY: both strings are NUL-terminated and outlive the call; NULL callbacks and
+    // resource location are accepted by the layer.
+    unsafe {
+        abi::instantiate::<Fragile>(
+            name.as_ptr(),
+            FMI2_CO_SIMULATION,
+            guid.as_ptr(),
+            ptr::null(),
+            ptr::null(),
+            0,
+            0,
+        )
+    }
+}
+
 #[test]
 fn a_panic_in_the_model_becomes_fatal_and_only_free_remains() {
     let (name, guid) = names();
     // SAFETY: valid C strings, no callbacks (NULL is accepted: nothing is logged), and the
     // component is used only until fmi2FreeInstance below.
     unsafe {
-        let c = abi::instantiate::<Fragile>(
-            name.as_ptr(),
-            FMI2_CO_SIMULATION,
-            guid.as_ptr(),
-            ptr::null(),
-            ptr::null(),
-            FMI2_FALSE,
-            FMI2_FALSE,
-        );
+        let c = instantiate(&name, &guid);
         assert!(!c.is_null());
         assert_eq!(
             abi::setup_experiment::<Fragile>(c, FMI2_FALSE, 0.0, 0.0, FMI2_FALSE, 0.0),
@@ -127,15 +139,7 @@ fn null_pointers_are_refused_not_dereferenced() {
             0
         )
         .is_null());
-        let c = abi::instantiate::<Fragile>(
-            name.as_ptr(),
-            FMI2_CO_SIMULATION,
-            guid.as_ptr(),
-            ptr::null(),
-            ptr::null(),
-            0,
-            0,
-        );
+        let c = instantiate(&name, &guid);
         abi::enter_initialization_mode::<Fragile>(c);
         assert_eq!(
             abi::get_real::<Fragile>(c, ptr::null(), 1, ptr::null_mut()),

@@ -142,13 +142,6 @@ impl Evaluation {
             gate,
         }
     }
-
-    fn with_estimate(self, attack_estimate: f64) -> Self {
-        Evaluation {
-            attack_estimate,
-            ..self
-        }
-    }
 }
 
 pub struct Mitigator {
@@ -280,9 +273,9 @@ impl Mitigator {
             let alarm = gate.step.largest() > cfg.gate.threshold;
             return Evaluation {
                 alarm,
+                attack_estimate: y - prediction,
                 ..Evaluation::trusted(prediction, prediction, score, gate, f64::NAN)
-            }
-            .with_estimate(y - prediction);
+            };
         }
         if !gate.alarm {
             let drift = self.drift_residual(y, u);
