@@ -1,10 +1,12 @@
 """The demo: Scenarios I and II of the paper (§4.B) co-simulated through fmpy.
 
 For each scenario it runs no attack / chirp attack unmitigated / chirp attack mitigated
-(and Scenario I again without the odometry input), prints a table of the attacked robot's
+(and Scenario I again without the odometry input, and both with the learned stack of
+models/ as the forecaster), prints a table of the attacked robot's
 deviation from the no-attack run, writes one CSV per run and PNG plots like the paper's
 Fig. 6 and Fig. 8 (paths) and the attacked link over time. A second table reports slow
-ramp attacks, which a residual test finds hard.
+ramp attacks, which a residual test finds hard; a third puts each base model of the
+learned stack alone into the loop (`forecaster` = its number).
 
 Usage: python cosim-tests/run_scenarios.py [--dist dist] [--out out]
 """
@@ -20,6 +22,18 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from cosim.scenario import N, Setup, attacked_robot, deviation, run  # noqa: E402
 
 RAMP = {"kind": 2, "t_start": 3.0, "t_stop": 10.0}
+# `forecaster` values of FdiMitigation (the numbers `selected_model` reports).
+FORECASTERS = {
+    "least-squares AR(2) (default)": 0,
+    "learned stack (eq 3.13)": 1,
+    "GRU": 2,
+    "LSTM": 3,
+    "CNN-LSTM": 4,
+    "ResNet-50-LSTM": 5,
+    "Xception-LSTM": 6,
+    "AR(1) on the window": 7,
+    "persistence": 8,
+}
 
 
 def write_csv(path, r):
@@ -107,7 +121,7 @@ def main():
 
     print("Chirp attack (amplitude 4 m, 0.2 -> 2 Hz, 3 s to 10 s), sensor noise 0.02 m, 15 s.")
     print("Deviation of the attacked robot's true path from the no-attack run [m]:\n")
-    print(f"{'scenario':<10} {'run':<34} {'max':>8} {'rms':>8} {'alarm after':>12} {'clears after end':>17}")
+    print(f"{'scenario':<10} {'run':<38} {'max':>8} {'rms':>8} {'alarm after':>12} {'clears after end':>17}")
     rows = []
     for sc in (1, 2):
         clean = run(Setup(scenario=sc, attack=False, mitigation=False), args.dist)
@@ -119,6 +133,9 @@ def main():
         }
         if sc == 1:
             runs["attack, mitigated, no odometry"] = run(Setup(scenario=1, attack=True, mitigation=True, use_aux=False), args.dist)
+        stack = {"forecaster": 1}
+        runs["attack, mitigated, learned stack"] = run(Setup(scenario=sc, use_aux=False, mitigation_parameters=stack), args.dist)
+        runs["no attack, learned stack in the loop"] = run(Setup(scenario=sc, attack=False, use_aux=False, mitigation_parameters=stack), args.dist)
         name = "I" if sc == 1 else "II"
         for label, r in runs.items():
             mx, rms = stats(deviation(r, clean, attacked_robot(sc)))
@@ -127,7 +144,7 @@ def main():
             clear = cleared_after(r) if attacked_mitigated else float("nan")
             alarm_s = f"{alarm:.2f} s" if np.isfinite(alarm) else "-"
             clear_s = f"{clear:.2f} s" if np.isfinite(clear) else "-"
-            print(f"{name:<10} {label:<34} {mx:8.3f} {rms:8.3f} {alarm_s:>12} {clear_s:>17}")
+            print(f"{name:<10} {label:<38} {mx:8.3f} {rms:8.3f} {alarm_s:>12} {clear_s:>17}")
             rows.append((name, label, mx, rms))
             write_csv(os.path.join(args.out, f"scenario{sc}_{label.replace(', ', '_').replace(' ', '-')}.csv"), r)
         plot_paths(os.path.join(args.out, f"scenario{sc}_paths.png"), sc, clean, runs["attack, unmitigated"], runs["attack, mitigated"])
@@ -147,6 +164,17 @@ def main():
             alarm_s = f"{alarm:.2f} s" if np.isfinite(alarm) else "never"
             kind = "ARX + odometry" if aux else "AR, signal only"
             print(f"{'I' if sc == 1 else 'II':<10} {kind:<18} {rate:6.2f} {mx:8.3f} {rms:8.3f} {umx:16.3f} {alarm_s:>12}")
+
+    print("\nEach forecaster alone in the loop, chirp attack, signal only; deviation [m]:\n")
+    print(f"{'scenario':<10} {'forecaster':<32} {'max':>8} {'rms':>8} {'clears after end':>17}")
+    for sc in (1, 2):
+        clean = run(Setup(scenario=sc, attack=False, mitigation=False), args.dist)
+        for label, number in FORECASTERS.items():
+            r = run(Setup(scenario=sc, use_aux=False, mitigation_parameters={"forecaster": number}), args.dist)
+            mx, rms = stats(deviation(r, clean, attacked_robot(sc)))
+            clear = cleared_after(r)
+            clear_s = f"{clear:.2f} s" if np.isfinite(clear) else "never"
+            print(f"{'I' if sc == 1 else 'II':<10} {label:<32} {mx:8.3f} {rms:8.3f} {clear_s:>17}")
     print(f"\nCSV files and plots: {os.path.abspath(args.out)}")
 
 

@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table in Rust by `cargo xtask model-description`; do not edit. -->
-<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{d7217dd0-e94f-eb22-6c7f-5d18651cae8f}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{adc41da0-eef2-7860-58f9-af17955dcce9}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FdiMitigation" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s"><BaseUnit s="1"/></Unit>
@@ -10,6 +10,19 @@
       <Enumeration>
         <Item name="gated" value="0" description="trusted history and residual gate (recommended)"/>
         <Item name="paper" value="1" description="the paper's literal eqs 3.15-3.16: output is always the prediction from the compromised series"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="ForecasterKind">
+      <Enumeration>
+        <Item name="least_squares" value="0" description="least-squares AR(p), ARX with aux_rate"/>
+        <Item name="learned_stack" value="1" description="Stage I classifier and eq 3.13 selection among the base models of resources/models (signal only)"/>
+        <Item name="gru" value="2" description="this base model of resources/models alone; Stage I still reports"/>
+        <Item name="lstm" value="3" description="this base model of resources/models alone; Stage I still reports"/>
+        <Item name="cnn_lstm" value="4" description="this base model of resources/models alone; Stage I still reports"/>
+        <Item name="resnet50_lstm" value="5" description="this base model of resources/models alone; Stage I still reports"/>
+        <Item name="xception_lstm" value="6" description="this base model of resources/models alone; Stage I still reports"/>
+        <Item name="ar" value="7" description="this base model of resources/models alone; Stage I still reports"/>
+        <Item name="persistence" value="8" description="this base model of resources/models alone; Stage I still reports"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -47,96 +60,100 @@
       <Enumeration declaredType="MitigationMode" start="0"/>
     </ScalarVariable>
     <!-- 7 -->
+    <ScalarVariable name="forecaster" valueReference="15" description="0=least_squares (AR(p)/ARX), 1=learned_stack (Stage I + eq 3.13 selection among the base models in resources/models), 2..8=one base model alone (numbers of selected_model); the learned ones read the signal only, sigma = running RMS of their residuals" causality="parameter" variability="fixed">
+      <Enumeration declaredType="ForecasterKind" start="0"/>
+    </ScalarVariable>
+    <!-- 8 -->
     <ScalarVariable name="cusum_drift" valueReference="6" description="CUSUM drift kappa, in residual standard deviations" causality="parameter" variability="fixed">
       <Real start="1"/>
     </ScalarVariable>
-    <!-- 8 -->
+    <!-- 9 -->
     <ScalarVariable name="cusum_threshold" valueReference="7" description="CUSUM decision threshold h, in residual standard deviations" causality="parameter" variability="fixed">
       <Real start="5"/>
     </ScalarVariable>
-    <!-- 9 -->
+    <!-- 10 -->
     <ScalarVariable name="jump_threshold" valueReference="8" description="A single residual beyond this many standard deviations raises the alarm at once" causality="parameter" variability="fixed">
       <Real start="6"/>
     </ScalarVariable>
-    <!-- 10 -->
+    <!-- 11 -->
     <ScalarVariable name="clear_threshold" valueReference="9" description="Consistency band for clearing the alarm, in residual standard deviations" causality="parameter" variability="fixed">
       <Real start="3"/>
     </ScalarVariable>
-    <!-- 11 -->
+    <!-- 12 -->
     <ScalarVariable name="clear_samples" valueReference="10" description="Consecutive consistent samples that clear the alarm" causality="parameter" variability="fixed">
       <Integer start="10" min="1" max="100000"/>
     </ScalarVariable>
-    <!-- 12 -->
+    <!-- 13 -->
     <ScalarVariable name="residual_floor" valueReference="11" description="Lower bound of the residual standard deviation, in signal units" causality="parameter" variability="fixed">
       <Real start="0.001"/>
     </ScalarVariable>
-    <!-- 13 -->
+    <!-- 14 -->
     <ScalarVariable name="drift_horizon" valueReference="13" description="Samples in alarm after which the clearing band has widened by sqrt(2) (allows for the drift of a free-running forecast)" causality="parameter" variability="fixed">
       <Real start="100"/>
     </ScalarVariable>
-    <!-- 14 -->
+    <!-- 15 -->
     <ScalarVariable name="drift_window" valueReference="14" description="Horizon in samples of the drift test (measurement against the forecast chained over this many samples); used only with use_aux_rate, 0 = off" causality="parameter" variability="fixed">
       <Integer start="20" min="0" max="10000"/>
     </ScalarVariable>
-    <!-- 15 -->
+    <!-- 16 -->
     <ScalarVariable name="warmup" valueReference="12" description="Samples before the detector may act" causality="parameter" variability="fixed">
       <Integer start="20" min="0" max="100000"/>
     </ScalarVariable>
-    <!-- 16 -->
+    <!-- 17 -->
     <ScalarVariable name="y_measured" valueReference="20" description="The measurement as received, possibly compromised; NaN or Inf is treated as an untrusted sample" causality="input" variability="discrete">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- 17 -->
+    <!-- 18 -->
     <ScalarVariable name="aux_rate" valueReference="21" description="Rate of the measured quantity from an independent source (per second), used when use_aux_rate" causality="input" variability="discrete">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- 18 -->
+    <!-- 19 -->
     <ScalarVariable name="y_corrected" valueReference="30" description="The corrected measurement: y_measured when trusted, the forecast when not; never NaN" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 19 -->
+    <!-- 20 -->
     <ScalarVariable name="attack_estimate" valueReference="31" description="The injected signal removed, y_measured - y_corrected (0 when trusted or for a non-finite input)" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 20 -->
+    <!-- 21 -->
     <ScalarVariable name="alarm" valueReference="32" description="True while the measurement is not trusted" causality="output" variability="discrete" initial="calculated">
       <Boolean/>
     </ScalarVariable>
-    <!-- 21 -->
-    <ScalarVariable name="complexity_level" valueReference="33" description="Stage I complexity level; 0 = not classified (no classifier loaded)" causality="output" variability="discrete" initial="calculated">
-      <Integer/>
-    </ScalarVariable>
     <!-- 22 -->
-    <ScalarVariable name="confidence" valueReference="34" description="Top normalised confidence score of the Stage I classifier; 0 while no classifier is loaded" causality="output" variability="discrete" initial="calculated">
-      <Real/>
+    <ScalarVariable name="complexity_level" valueReference="33" description="Stage I complexity level 1..3 (learned_stack); 0 = not classified yet or least_squares" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
     </ScalarVariable>
     <!-- 23 -->
-    <ScalarVariable name="selected_model" valueReference="35" description="Index of the forecaster in use: 1 = least-squares AR(p)/ARX" causality="output" variability="discrete" initial="calculated">
-      <Integer/>
+    <ScalarVariable name="confidence" valueReference="34" description="Top normalised confidence score of the Stage I classifier; 0 when not classified" causality="output" variability="discrete" initial="calculated">
+      <Real/>
     </ScalarVariable>
     <!-- 24 -->
+    <ScalarVariable name="selected_model" valueReference="35" description="Forecaster in use: 1 = least-squares AR(p)/ARX; learned_stack: 0 = mean of the fallback models (eq 3.13), 2 = GRU, 3 = LSTM, 4 = CNN-LSTM, 5 = ResNet-50-LSTM, 6 = Xception-LSTM, 7 = AR(p) fitted on the window, 8 = persistence" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <!-- 25 -->
     <ScalarVariable name="residual_score" valueReference="36" description="Normalised residual (y_measured - forecast) / sigma of the current sample" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="18" dependencies="16 17"/>
-      <Unknown index="19" dependencies="16 17"/>
-      <Unknown index="20" dependencies="16 17"/>
-      <Unknown index="21" dependencies=""/>
+      <Unknown index="19" dependencies="17 18"/>
+      <Unknown index="20" dependencies="17 18"/>
+      <Unknown index="21" dependencies="17 18"/>
       <Unknown index="22" dependencies=""/>
       <Unknown index="23" dependencies=""/>
-      <Unknown index="24" dependencies="16 17"/>
+      <Unknown index="24" dependencies=""/>
+      <Unknown index="25" dependencies="17 18"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="18"/>
       <Unknown index="19"/>
       <Unknown index="20"/>
       <Unknown index="21"/>
       <Unknown index="22"/>
       <Unknown index="23"/>
       <Unknown index="24"/>
+      <Unknown index="25"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

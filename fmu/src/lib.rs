@@ -4,7 +4,7 @@
 
 pub mod model;
 
-pub use model::FdiMitigation;
+pub use model::{FdiMitigation, MODELS_DIR};
 
 #[allow(unsafe_code)]
 mod exports {

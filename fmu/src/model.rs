@@ -11,11 +11,24 @@
 //! - Setting an input between sample instants changes what the next sample will read,
 //!   not the outputs.
 //!
-//! Estimator: the least-squares AR(p) forecaster (ARX with `aux_rate` when `use_aux_rate`)
-//! behind the residual gate of `fdi_pipeline::estimator`. Stage I and the learned stack
-//! are not wired in yet: `complexity_level` reports 0 (not classified), `confidence` 0,
-//! and `selected_model` the index of the AR forecaster (1).
+//! Forecaster behind the residual gate of `fdi_pipeline::estimator`, chosen by the
+//! `forecaster` parameter:
+//! - `least_squares` (default): the least-squares AR(p) forecaster, ARX with `aux_rate`
+//!   when `use_aux_rate`; `complexity_level` and `confidence` report 0, `selected_model` 1.
+//! - `learned_stack`: Stage I classifies the trusted window every `M − L` samples, eq 3.13
+//!   picks the base model, and it forecasts (`fdi_models::StackForecaster`); the three
+//!   outputs report the classification and the model in use.
+//! - a base model's `selected_model` number (2..=8): that model of the stack alone, for
+//!   comparing the base models in closed loop; Stage I still classifies and reports.
+//!
+//! The models (`resources/models/selection.json` and the ONNX files it names) are read,
+//! verified against their sha256 and optimised once, in `fmi2Instantiate`, and shared by
+//! every later (re)initialisation and state restore of the instance. An FMU given no
+//! resources runs `least_squares` only.
 
+use std::sync::Arc;
+
+use fdi_models::{ModelStack, StackForecaster};
 use fdi_pipeline::estimator::{
     model_index, Cusum, Evaluation, GateState, Mitigator, MitigatorConfig, MitigatorState, Mode, Sample,
 };
@@ -39,6 +52,7 @@ pub mod vr {
     pub const WARMUP: u32 = 12;
     pub const DRIFT_HORIZON: u32 = 13;
     pub const DRIFT_WINDOW: u32 = 14;
+    pub const FORECASTER: u32 = 15;
     pub const Y_MEASURED: u32 = 20;
     pub const AUX_RATE: u32 = 21;
     pub const Y_CORRECTED: u32 = 30;
@@ -50,8 +64,19 @@ pub mod vr {
     pub const RESIDUAL_SCORE: u32 = 36;
 }
 
+/// The folder of the learned models inside the FMU's `resources/`.
+pub const MODELS_DIR: &str = "models";
+
+/// The `forecaster` parameter: 0 = least-squares AR, 1 = the learned stack, and the
+/// `selected_model` number of a base model (2..=8) for that model alone.
+const LEAST_SQUARES: i32 = 0;
+const LEARNED_STACK: i32 = 1;
+
 pub struct FdiMitigation {
     cfg: MitigatorConfig,
+    forecaster: i32,
+    /// Loaded at instantiation; Err says why there is none.
+    stack: Result<Arc<ModelStack>, String>,
     sample_period: f64,
     /// Built at `fmi2ExitInitializationMode`, from the parameters.
     mitigator: Option<Mitigator>,
@@ -108,6 +133,65 @@ impl FdiMitigation {
             Mode::Paper => 1,
         }
     }
+
+    /// A mitigator for the current parameters, with the learned stack when chosen.
+    fn build_mitigator(&self) -> Result<Mitigator, String> {
+        let built = match (self.forecaster, &self.stack) {
+            (LEAST_SQUARES, _) => Mitigator::new(self.cfg),
+            (n, Ok(stack)) => {
+                let f = if n == LEARNED_STACK {
+                    StackForecaster::new(Arc::clone(stack))
+                } else {
+                    StackForecaster::fixed(Arc::clone(stack), n)
+                };
+                Mitigator::with_forecaster(self.cfg, Box::new(f.map_err(|e| e.to_string())?))
+            }
+            (n, Err(why)) => return Err(format!("forecaster = {n} needs the learned models: {why}")),
+        };
+        built.map_err(|e| e.to_string())
+    }
+
+    fn choice(&self) -> Option<fdi_pipeline::estimator::ForecastChoice> {
+        self.mitigator.as_ref().and_then(Mitigator::choice)
+    }
+}
+
+/// The items of the `forecaster` enumeration: the two pipelines, then each base model alone.
+fn forecaster_kinds() -> Vec<(&'static str, i32, &'static str)> {
+    let mut items = vec![
+        ("least_squares", LEAST_SQUARES, "least-squares AR(p), ARX with aux_rate"),
+        (
+            "learned_stack",
+            LEARNED_STACK,
+            "Stage I classifier and eq 3.13 selection among the base models of resources/models (signal only)",
+        ),
+    ];
+    items.extend(fdi_models::online::MODEL_NUMBERS.iter().map(|&(name, n)| {
+        (
+            name,
+            n,
+            "this base model of resources/models alone; Stage I still reports",
+        )
+    }));
+    items
+}
+
+/// Reads the learned models from `resources/models/`; Err when the FMU has none.
+fn load_stack(resources: Option<&std::path::Path>) -> Result<Result<Arc<ModelStack>, String>, ModelError> {
+    let Some(dir) = resources.map(|r| r.join(MODELS_DIR)) else {
+        return Ok(Err("the importer gave no resource location".into()));
+    };
+    if !dir.join(fdi_models::stack::CONFIG_FILE).is_file() {
+        return Ok(Err(format!(
+            "{} has no {}",
+            dir.display(),
+            fdi_models::stack::CONFIG_FILE
+        )));
+    }
+    // Present but unusable (a changed file, a bad config) fails the instantiation.
+    let stack =
+        ModelStack::load(&dir).map_err(|e| ModelError::Failed(format!("Cannot load the learned models: {e}.")))?;
+    Ok(Ok(Arc::new(stack)))
 }
 
 impl FmuModel for FdiMitigation {
@@ -118,10 +202,16 @@ impl FmuModel for FdiMitigation {
             description: "Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal",
             default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 15.0, step_size: 0.05 },
             needs_resources: false,
-            enumerations: vec![EnumerationType {
-                name: "MitigationMode",
-                items: vec![("gated", 0, "trusted history and residual gate (recommended)"), ("paper", 1, "the paper's literal eqs 3.15-3.16: output is always the prediction from the compromised series")],
-            }],
+            enumerations: vec![
+                EnumerationType {
+                    name: "MitigationMode",
+                    items: vec![("gated", 0, "trusted history and residual gate (recommended)"), ("paper", 1, "the paper's literal eqs 3.15-3.16: output is always the prediction from the compromised series")],
+                },
+                EnumerationType {
+                    name: "ForecasterKind",
+                    items: forecaster_kinds(),
+                },
+            ],
         }
     }
 
@@ -134,6 +224,7 @@ impl FmuModel for FdiMitigation {
             Variable::integer_parameter("window", vr::WINDOW, d.ar.window as i32, "Rows of trusted history the forecaster is fitted on (the paper's window k)").integer_range(Some(1), Some(100_000)),
             Variable::boolean_parameter("use_aux_rate", vr::USE_AUX_RATE, d.ar.use_aux, "Dead-reckon with aux_rate (the rate of the measured quantity from an independent source, e.g. wheel odometry) and enable the drift test"),
             Variable::enum_parameter("mode", vr::MODE, "MitigationMode", 0, "0=gated (trusted history, residual gate), 1=paper (literal eqs 3.15-3.16)"),
+            Variable::enum_parameter("forecaster", vr::FORECASTER, "ForecasterKind", LEAST_SQUARES, "0=least_squares (AR(p)/ARX), 1=learned_stack (Stage I + eq 3.13 selection among the base models in resources/models), 2..8=one base model alone (numbers of selected_model); the learned ones read the signal only, sigma = running RMS of their residuals"),
             Variable::real_parameter("cusum_drift", vr::CUSUM_DRIFT, d.gate.drift, "", "CUSUM drift kappa, in residual standard deviations"),
             Variable::real_parameter("cusum_threshold", vr::CUSUM_THRESHOLD, d.gate.threshold, "", "CUSUM decision threshold h, in residual standard deviations"),
             Variable::real_parameter("jump_threshold", vr::JUMP_THRESHOLD, d.gate.jump, "", "A single residual beyond this many standard deviations raises the alarm at once"),
@@ -148,16 +239,18 @@ impl FmuModel for FdiMitigation {
             Variable::real_output("y_corrected", vr::Y_CORRECTED, "", "The corrected measurement: y_measured when trusted, the forecast when not; never NaN").depends_on(signal),
             Variable::real_output("attack_estimate", vr::ATTACK_ESTIMATE, "", "The injected signal removed, y_measured - y_corrected (0 when trusted or for a non-finite input)").depends_on(signal),
             Variable::boolean_output("alarm", vr::ALARM, "True while the measurement is not trusted").depends_on(signal),
-            Variable::integer_output("complexity_level", vr::COMPLEXITY_LEVEL, "Stage I complexity level; 0 = not classified (no classifier loaded)"),
-            Variable::real_output("confidence", vr::CONFIDENCE, "", "Top normalised confidence score of the Stage I classifier; 0 while no classifier is loaded"),
-            Variable::integer_output("selected_model", vr::SELECTED_MODEL, "Index of the forecaster in use: 1 = least-squares AR(p)/ARX"),
+            Variable::integer_output("complexity_level", vr::COMPLEXITY_LEVEL, "Stage I complexity level 1..3 (learned_stack); 0 = not classified yet or least_squares"),
+            Variable::real_output("confidence", vr::CONFIDENCE, "", "Top normalised confidence score of the Stage I classifier; 0 when not classified"),
+            Variable::integer_output("selected_model", vr::SELECTED_MODEL, "Forecaster in use: 1 = least-squares AR(p)/ARX; learned_stack: 0 = mean of the fallback models (eq 3.13), 2 = GRU, 3 = LSTM, 4 = CNN-LSTM, 5 = ResNet-50-LSTM, 6 = Xception-LSTM, 7 = AR(p) fitted on the window, 8 = persistence"),
             Variable::real_output("residual_score", vr::RESIDUAL_SCORE, "", "Normalised residual (y_measured - forecast) / sigma of the current sample").depends_on(signal),
         ]
     }
 
-    fn new(_ctx: &InstantiateContext) -> Result<Self, ModelError> {
+    fn new(ctx: &InstantiateContext) -> Result<Self, ModelError> {
         Ok(FdiMitigation {
             cfg: MitigatorConfig::default(),
+            forecaster: LEAST_SQUARES,
+            stack: load_stack(ctx.resources.as_deref())?,
             sample_period: 0.05,
             mitigator: None,
             y: 0.0,
@@ -185,7 +278,7 @@ impl FmuModel for FdiMitigation {
             vr::Y_CORRECTED => self.current.y_corrected,
             vr::ATTACK_ESTIMATE => self.current.attack_estimate,
             vr::RESIDUAL_SCORE => self.current.score,
-            _ => 0.0, // confidence: no classifier yet
+            _ => self.choice().map_or(0.0, |c| c.confidence),
         }
     }
 
@@ -227,8 +320,9 @@ impl FmuModel for FdiMitigation {
             vr::CLEAR_SAMPLES => c.gate.clear_samples as i32,
             vr::WARMUP => c.warmup as i32,
             vr::DRIFT_WINDOW => c.drift_window as i32,
-            vr::COMPLEXITY_LEVEL => 0,
-            _ => model_index::LEAST_SQUARES_AR,
+            vr::FORECASTER => self.forecaster,
+            vr::COMPLEXITY_LEVEL => self.choice().map_or(0, |c| c.level),
+            _ => self.choice().map_or(model_index::LEAST_SQUARES_AR, |c| c.model),
         }
     }
 
@@ -241,6 +335,7 @@ impl FmuModel for FdiMitigation {
             vr::MODE => c.mode = if x == 1 { Mode::Paper } else { Mode::Gated },
             vr::CLEAR_SAMPLES => c.gate.clear_samples = n,
             vr::DRIFT_WINDOW => c.drift_window = n,
+            vr::FORECASTER => self.forecaster = x,
             _ => c.warmup = n,
         }
         Ok(())
@@ -261,7 +356,9 @@ impl FmuModel for FdiMitigation {
     fn exit_initialization_mode(&mut self, experiment: &Experiment) -> Result<(), ModelError> {
         // aux_rate is per second: one sample moves the signal by T_s times the rate.
         self.cfg.ar.rate_gain = self.sample_period;
-        let m = Mitigator::new(self.cfg).map_err(|e| ModelError::Failed(format!("Invalid pipeline settings: {e}.")))?;
+        let m = self
+            .build_mitigator()
+            .map_err(|e| ModelError::Failed(format!("Invalid pipeline settings: {e}.")))?;
         self.mitigator = Some(m);
         self.t0 = experiment.start_time;
         self.time = experiment.start_time;
@@ -306,6 +403,7 @@ impl FmuModel for FdiMitigation {
         }
         w.bool(c.ar.use_aux);
         w.i32(self.mode_code());
+        w.i32(self.forecaster);
         for x in [
             c.gate.drift,
             c.gate.threshold,
@@ -350,6 +448,10 @@ impl FmuModel for FdiMitigation {
             w.u64(s.samples);
             w.f64(s.drift_var);
             w.u64(s.drift_count);
+            w.f64(s.resid_var);
+            w.u64(s.resid_count);
+            w.bool(s.forecaster.is_some());
+            w.f64s(s.forecaster.as_deref().unwrap_or(&[]));
         }
     }
 
@@ -364,6 +466,7 @@ impl FmuModel for FdiMitigation {
         c.drift_window = r.usize()?;
         c.ar.use_aux = r.bool()?;
         c.mode = if r.i32()? == 1 { Mode::Paper } else { Mode::Gated };
+        self.forecaster = r.i32()?;
         for x in [
             &mut c.gate.drift,
             &mut c.gate.threshold,
@@ -420,7 +523,10 @@ impl FmuModel for FdiMitigation {
             };
             let samples = r.u64()?;
             let (drift_var, drift_count) = (r.f64()?, r.u64()?);
-            let mut m = Mitigator::new(self.cfg).map_err(|e| ModelError::BadState(e.to_string()))?;
+            let (resid_var, resid_count) = (r.f64()?, r.u64()?);
+            let has_forecaster = r.bool()?;
+            let forecaster_state = r.f64s()?;
+            let mut m = self.build_mitigator().map_err(ModelError::BadState)?;
             m.import_state(&MitigatorState {
                 history,
                 coef,
@@ -430,6 +536,9 @@ impl FmuModel for FdiMitigation {
                 samples,
                 drift_var,
                 drift_count,
+                resid_var,
+                resid_count,
+                forecaster: has_forecaster.then_some(forecaster_state),
             })
             .map_err(|e| ModelError::BadState(e.to_string()))?;
             self.mitigator = Some(m);

@@ -4,6 +4,8 @@
 //! except the pointer checks of the C ABI), one sample per step at T_s = 50 ms, with its
 //! inputs set before every step as a master would. The mean is over all steps; the worst
 //! single step matters too for a sampled-data block (DESIGN §4.7), so it is printed.
+//! The learned stack reads the committed `models/` as the FMU reads its `resources/models/`;
+//! its instantiation (loading, verifying and optimising the models) is timed too.
 
 use std::time::Instant;
 
@@ -97,14 +99,24 @@ pub fn run() -> Result<(), String> {
         }),
     ));
 
-    for (label, use_aux) in [
-        ("FdiMitigation, signal only (AR)", false),
-        ("FdiMitigation, with aux_rate (ARX + drift test)", true),
+    // The repository root holds models/ as an unpacked FMU's resources/ holds models/.
+    let resources = InstantiateContext {
+        resources: Some(crate::root()),
+    };
+    let loads = 5;
+    let load = time(loads, |_| {
+        Instance::<FdiMitigation>::new(Logger::new(None, "bench", false), resources.clone()).unwrap();
+    });
+    for (label, use_aux, stack) in [
+        ("FdiMitigation, signal only (AR)", false, false),
+        ("FdiMitigation, with aux_rate (ARX + drift test)", true, false),
+        ("FdiMitigation, learned stack (Stage I + eq 3.13)", false, true),
     ] {
-        let mut m =
-            Instance::<FdiMitigation>::new(Logger::new(None, "bench", false), InstantiateContext::default()).unwrap();
+        let mut m = Instance::<FdiMitigation>::new(Logger::new(None, "bench", false), resources.clone()).unwrap();
         m.setup_experiment(None, 0.0, None).unwrap();
         m.set_boolean(&[vr::<FdiMitigation>("use_aux_rate")], &[use_aux])
+            .unwrap();
+        m.set_integer(&[vr::<FdiMitigation>("forecaster")], &[i32::from(stack)])
             .unwrap();
         m.enter_initialization_mode();
         m.exit_initialization_mode().unwrap();
@@ -128,5 +140,10 @@ pub fn run() -> Result<(), String> {
     for (label, t) in rows {
         println!("| {label} | {:.2} | {:.2} | {:.2} |", t.mean_us, t.p99_us, t.max_us);
     }
+    println!(
+        "\nfmi2Instantiate of FdiMitigation with its models (read, sha256, tract optimisation), {loads} times: mean {:.1} ms, max {:.1} ms",
+        load.mean_us / 1e3,
+        load.max_us / 1e3
+    );
     Ok(())
 }

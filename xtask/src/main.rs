@@ -3,6 +3,10 @@
 //! writes `DIR/{RobotFormation,AttackSource,FdiMitigation}.fmu` and `DIR/AttackMitigation.ssp`
 //! (default `DIR` = `dist`); `cargo xtask bench-steps` prints the cost of one `fmi2DoStep`
 //! of each FMU.
+//!
+//! `FdiMitigation.fmu` carries the learned models in `resources/models/`: `selection.json`
+//! and the ONNX files of its default classifier and of its learned forecasters (the other
+//! classifiers the config lists stay out; the FMU loads only the default one).
 
 mod bench;
 mod zip;
@@ -10,7 +14,7 @@ mod zip;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
-use fdi_mitigation::FdiMitigation;
+use fdi_mitigation::{FdiMitigation, MODELS_DIR};
 use fmi_export::{xml::model_description, FmuModel};
 use plant::{AttackSource, RobotFormation};
 
@@ -57,6 +61,35 @@ fn read(path: &Path) -> Result<Vec<u8>, String> {
     std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))
 }
 
+/// `resources/models/`: the selection config and the ONNX files the FMU loads.
+fn model_resources() -> Result<Vec<(String, Vec<u8>)>, String> {
+    let dir = root().join("models");
+    let text = read(&dir.join(fdi_models::stack::CONFIG_FILE))?;
+    let config = fdi_models::SelectionConfig::from_json(&String::from_utf8_lossy(&text)).map_err(|e| e.to_string())?;
+    let mut entries = vec![
+        (format!("resources/{MODELS_DIR}/"), Vec::new()),
+        (
+            format!("resources/{MODELS_DIR}/{}", fdi_models::stack::CONFIG_FILE),
+            text,
+        ),
+    ];
+    let mut folders = std::collections::BTreeSet::new();
+    for (name, file) in config.onnx_files() {
+        if config.classifiers.iter().any(|c| c.name == name) && name != config.classifier {
+            continue;
+        }
+        // Verified here too: a stale file fails the packaging, not the importer.
+        let bytes = fdi_models::stack::verified_bytes(&dir, file).map_err(|e| e.to_string())?;
+        if let Some(parent) = Path::new(&file.file).parent().filter(|p| !p.as_os_str().is_empty()) {
+            if folders.insert(parent.to_path_buf()) {
+                entries.push((format!("resources/{MODELS_DIR}/{}/", parent.display()), Vec::new()));
+            }
+        }
+        entries.push((format!("resources/{MODELS_DIR}/{}", file.file), bytes));
+    }
+    Ok(entries)
+}
+
 fn package(out: &Path) -> Result<(), String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let mut cmd = Command::new(cargo);
@@ -75,13 +108,16 @@ fn package(out: &Path) -> Result<(), String> {
     let mut built = Vec::new();
     for (id, _, xml) in fmus() {
         let lib = read(&target.join("release").join(format!("lib{id}.so")))?;
-        let entries = vec![
+        let mut entries = vec![
             ("modelDescription.xml".to_string(), xml.into_bytes()),
             ("binaries/".to_string(), Vec::new()),
             ("binaries/linux64/".to_string(), Vec::new()),
             (format!("binaries/linux64/{id}.so"), lib),
             ("resources/".to_string(), Vec::new()),
         ];
+        if id == FdiMitigation::info().model_identifier {
+            entries.extend(model_resources()?);
+        }
         let path = out.join(format!("{id}.fmu"));
         let mut bytes = Vec::new();
         zip::write_zip(&mut bytes, &entries).map_err(|e| e.to_string())?;

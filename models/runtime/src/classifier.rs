@@ -9,17 +9,13 @@ use crate::onnx::OnnxModel;
 pub struct Classifier {
     model: OnnxModel,
     normalisation: Affine,
-    input: Vec<f32>,
 }
 
 impl Classifier {
     pub fn new(spec: &ClassifierSpec, onnx: &[u8]) -> Result<Self> {
-        let model = OnnxModel::from_bytes(&spec.name, onnx)?;
-        let input = vec![0.0; model.input_len()];
         Ok(Classifier {
-            model,
+            model: OnnxModel::from_bytes(&spec.name, onnx)?,
             normalisation: spec.normalisation,
-            input,
         })
     }
 
@@ -29,12 +25,13 @@ impl Classifier {
 
     /// C_n for each level, from an image laid out `c' × ζ × ζ` (Stage I's layout) in the
     /// generator's gray levels.
-    pub fn confidences(&mut self, image: &[f32]) -> Result<Vec<f64>> {
+    pub fn confidences(&self, image: &[f32]) -> Result<Vec<f64>> {
         let Affine { offset, scale } = self.normalisation;
-        self.input.clear();
-        self.input
-            .extend(image.iter().map(|&x| ((f64::from(x) - offset) / scale) as f32));
-        let p = self.model.run(&self.input)?;
+        let input: Vec<f32> = image
+            .iter()
+            .map(|&x| ((f64::from(x) - offset) / scale) as f32)
+            .collect();
+        let p = self.model.run(&input)?;
         // Eq 33: the graph ends in a softmax already; dividing by the sum keeps it exact.
         let sum: f64 = p.iter().map(|&x| f64::from(x)).sum();
         Ok(p.iter().map(|&x| f64::from(x) / sum).collect())

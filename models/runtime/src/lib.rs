@@ -16,6 +16,7 @@ pub mod config;
 pub mod error;
 pub mod forecaster;
 pub mod npy;
+pub mod online;
 pub mod onnx;
 pub mod stack;
 
@@ -23,5 +24,6 @@ pub use classifier::{predicted_level, Classifier};
 pub use config::SelectionConfig;
 pub use error::{ModelError, Result};
 pub use forecaster::Forecaster;
+pub use online::StackForecaster;
 pub use onnx::OnnxModel;
 pub use stack::ModelStack;

@@ -1,11 +1,19 @@
 //! The online mitigator: forecaster, gate and trusted history together, one sample at a
-//! time. Everything is allocated in [`Mitigator::new`]; a sample allocates nothing.
+//! time. Everything is allocated in [`Mitigator::new`]; a sample allocates nothing (a
+//! plugged-in [`WindowForecaster`] may allocate inside its own calls).
+//!
+//! The forecaster is the least-squares AR(p)/ARX of [`super::ar`], or a
+//! [`WindowForecaster`] (the learned stack) given to [`Mitigator::with_forecaster`]. With
+//! the latter, `ŷ` comes from it, σ̂ is the running RMS of its own one-step residuals on
+//! trusted samples, and the AR fit stays for the measurement's self-consistency check
+//! that clears an alarm and as the fallback when the forecaster returns NaN.
 
 use std::fmt;
 
 use super::ar::{ArConfig, ArForecaster, MAX_ORDER};
 use super::gate::{GateConfig, GateState};
 use super::history::{History, Sample};
+use super::window::{fill_window, ForecastChoice, WindowForecaster};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Mode {
@@ -109,6 +117,9 @@ pub struct Evaluation {
     /// Samples before this one that are replaced by predictions (the alarm's leak).
     replace: usize,
     gate: GateState,
+    /// The plugged-in forecaster's residual `ỹ_t − ŷ_t` on a trusted sample, for its σ̂
+    /// (NaN otherwise).
+    residual: f64,
 }
 
 impl Evaluation {
@@ -124,6 +135,7 @@ impl Evaluation {
             trusted: true,
             replace: 0,
             gate,
+            residual: f64::NAN,
         }
     }
 
@@ -140,6 +152,7 @@ impl Evaluation {
             trusted: false,
             replace: 0,
             gate,
+            residual: f64::NAN,
         }
     }
 }
@@ -155,12 +168,38 @@ pub struct Mitigator {
     /// Running mean square of the drift residual on trusted samples, and its count.
     drift_var: f64,
     drift_count: u64,
+    /// The plugged-in forecaster, its window buffer, the running mean square of its
+    /// trusted residuals with their count, and its plain prediction for the sample after
+    /// `samples` committed ones (evaluating twice runs it once).
+    learned: Option<Box<dyn WindowForecaster>>,
+    window_buf: Vec<f64>,
+    resid_var: f64,
+    resid_count: u64,
+    cached: Option<(u64, f64)>,
 }
 
 impl Mitigator {
     pub fn new(cfg: MitigatorConfig) -> Result<Self, ConfigError> {
+        Self::build(cfg, None)
+    }
+
+    /// A mitigator whose prediction `ŷ` comes from `forecaster`, which reads the signal only.
+    pub fn with_forecaster(cfg: MitigatorConfig, forecaster: Box<dyn WindowForecaster>) -> Result<Self, ConfigError> {
+        if cfg.ar.use_aux {
+            return Err(ConfigError(
+                "The learned forecaster reads the measured signal only: switch use_aux_rate off".into(),
+            ));
+        }
+        if forecaster.window() == 0 {
+            return Err(ConfigError("Expected a forecaster window >= 1, got 0".into()));
+        }
+        Self::build(cfg, Some(forecaster))
+    }
+
+    fn build(cfg: MitigatorConfig, learned: Option<Box<dyn WindowForecaster>>) -> Result<Self, ConfigError> {
         cfg.validate()?;
-        let capacity = cfg.ar.window.max(cfg.drift_window) + cfg.ar.context() + 2;
+        let needed = learned.as_ref().map_or(0, |f| f.history_needed().max(f.window()));
+        let capacity = cfg.ar.window.max(cfg.drift_window).max(needed) + cfg.ar.context() + 2;
         Ok(Mitigator {
             history: History::with_capacity(capacity),
             ar: ArForecaster::new(cfg.ar),
@@ -169,8 +208,18 @@ impl Mitigator {
             scratch: vec![0.0; capacity],
             drift_var: 0.0,
             drift_count: 0,
+            window_buf: vec![0.0; learned.as_ref().map_or(0, |f| f.window())],
+            learned,
+            resid_var: 0.0,
+            resid_count: 0,
+            cached: None,
             cfg,
         })
+    }
+
+    /// The plugged-in forecaster's current choice (None with the AR forecaster).
+    pub fn choice(&self) -> Option<ForecastChoice> {
+        self.learned.as_ref().map(|f| f.choice())
     }
 
     pub fn config(&self) -> &MitigatorConfig {
@@ -182,30 +231,68 @@ impl Mitigator {
     }
 
     fn sigma(&self) -> f64 {
-        self.ar.sigma().max(self.cfg.gate.sigma_floor)
+        let sigma = if self.learned.is_some() {
+            self.resid_var.sqrt()
+        } else {
+            self.ar.sigma()
+        };
+        sigma.max(self.cfg.gate.sigma_floor)
     }
 
     fn ready(&self) -> bool {
-        self.ar.is_fitted() && self.samples >= self.cfg.warmup as u64 && self.history.len() >= self.cfg.ar.context()
+        let base = self.ar.is_fitted()
+            && self.samples >= self.cfg.warmup as u64
+            && self.history.len() >= self.cfg.ar.context();
+        // The plugged-in forecaster's σ̂ needs residuals first.
+        base && (self.learned.is_none() || self.resid_count >= (self.cfg.warmup as u64).max(1))
+    }
+
+    /// The prediction of the sample at age `offset − 1` (0 = the next sample) from the
+    /// samples older than it, where the newest `n` samples read `scratch[..n]`; `u` is the
+    /// rate at the predicted sample. NaN when not even the AR fallback has its context.
+    fn predict_at(&mut self, offset: usize, n: usize, u: f64) -> f64 {
+        let (h, s) = (&self.history, &self.scratch);
+        let value = |j: usize| if j < n { s[j] } else { h.get(j).z };
+        if let Some(f) = self.learned.as_mut().filter(|_| h.len() > offset) {
+            fill_window(&mut self.window_buf, h.len().saturating_sub(offset), |i| {
+                value(offset + i)
+            });
+            let p = f.predict(&self.window_buf);
+            if p.is_finite() {
+                return p;
+            }
+        }
+        if h.len() < offset + self.cfg.ar.context() {
+            return f64::NAN;
+        }
+        self.ar.predict(|i| (value(offset + i), h.get(offset + i).u), u)
+    }
+
+    /// `ŷ_t` of the next sample from the trusted history.
+    fn prediction(&mut self, u: f64) -> f64 {
+        if self.learned.is_none() {
+            return self.predict_at(0, 0, u);
+        }
+        match self.cached {
+            Some((k, p)) if k == self.samples => p,
+            _ => {
+                let p = self.predict_at(0, 0, u);
+                self.cached = Some((self.samples, p));
+                p
+            }
+        }
     }
 
     /// Fills `scratch[..n]` with chained predictions that replace the newest `n` samples,
     /// and returns the prediction of the next sample on top of them.
     fn predict_replacing(&mut self, n: usize, u_next: f64) -> f64 {
-        let h = &self.history;
         // The rate of a replaced sample is the one recorded with it.
         for b in (0..n).rev() {
-            let s = &self.scratch;
-            let at = |i: usize| {
-                let j = b + 1 + i;
-                (if j < n { s[j] } else { h.get(j).z }, h.get(j).u)
-            };
-            let value = self.ar.predict(at, h.get(b).u);
+            let u = self.history.get(b).u;
+            let value = self.predict_at(b + 1, n, u);
             self.scratch[b] = value;
         }
-        let s = &self.scratch;
-        self.ar
-            .predict(|i| (if i < n { s[i] } else { h.get(i).z }, h.get(i).u), u_next)
+        self.predict_at(0, n, u_next)
     }
 
     fn drift_active(&self) -> bool {
@@ -244,20 +331,33 @@ impl Mitigator {
         let mut gate = self.gate;
         if !self.ready() {
             // Warm-up: nothing to test against yet; a non-finite sample holds the last value.
+            // A plugged-in forecaster collects the residuals of its σ̂ meanwhile.
             let last = if self.history.is_empty() {
                 0.0
             } else {
                 self.history.get(0).z
             };
             return if y.is_finite() {
-                Evaluation::trusted(y, y, 0.0, gate, f64::NAN)
+                let residual = if self.learned.is_some() && !self.history.is_empty() {
+                    y - self.prediction(u)
+                } else {
+                    f64::NAN
+                };
+                Evaluation {
+                    residual,
+                    ..Evaluation::trusted(y, y, 0.0, gate, f64::NAN)
+                }
             } else {
                 Evaluation::untrusted(last, f64::NAN, 0.0, gate)
             };
         }
-        let h = &self.history;
-        let prediction = self.ar.predict(|i| (h.get(i).z, h.get(i).u), u);
+        let prediction = self.prediction(u);
         let sigma = self.sigma();
+        let residual = if self.learned.is_some() {
+            y - prediction
+        } else {
+            f64::NAN
+        };
         if !y.is_finite() {
             if !gate.alarm {
                 gate.raise();
@@ -274,6 +374,7 @@ impl Mitigator {
             return Evaluation {
                 alarm,
                 attack_estimate: y - prediction,
+                residual,
                 ..Evaluation::trusted(prediction, prediction, score, gate, f64::NAN)
             };
         }
@@ -281,7 +382,10 @@ impl Mitigator {
             let drift = self.drift_residual(y, u);
             let drift_fires = self.drift_ready() && gate.drift.update(&cfg.gate, drift / self.drift_sigma());
             if !(gate.accumulate(&cfg.gate, score) | drift_fires) {
-                return Evaluation::trusted(y, prediction, score, gate, drift);
+                return Evaluation {
+                    residual,
+                    ..Evaluation::trusted(y, prediction, score, gate, drift)
+                };
             }
             // Raised: the samples the firing CUSUM had been accumulating were attacked too.
             let run = if drift_fires {
@@ -344,10 +448,19 @@ impl Mitigator {
             let alpha = (1.0 / self.drift_count as f64).max(1.0 / 200.0);
             self.drift_var += alpha * (e.drift * e.drift - self.drift_var);
         }
+        if e.trusted && e.residual.is_finite() {
+            self.resid_count += 1;
+            let alpha = (1.0 / self.resid_count as f64).max(1.0 / 200.0);
+            self.resid_var += alpha * (e.residual * e.residual - self.resid_var);
+        }
         self.gate = e.gate;
         self.samples += 1;
+        self.cached = None;
         if measured || e.replace > 0 {
             self.ar.fit(&self.history);
+        }
+        if let Some(f) = self.learned.as_mut() {
+            f.observe(&self.history, self.samples);
         }
     }
 
@@ -369,6 +482,9 @@ impl Mitigator {
             samples: self.samples,
             drift_var: self.drift_var,
             drift_count: self.drift_count,
+            resid_var: self.resid_var,
+            resid_count: self.resid_count,
+            forecaster: self.learned.as_ref().map(|f| f.export_state()),
         }
     }
 
@@ -382,6 +498,15 @@ impl Mitigator {
                 self.ar.coefficients().len()
             )));
         }
+        match (self.learned.as_mut(), &s.forecaster) {
+            (Some(f), Some(state)) => f.import_state(state)?,
+            (None, None) => {}
+            _ => {
+                return Err(ConfigError(
+                    "state and configuration disagree on the learned forecaster".into(),
+                ))
+            }
+        }
         self.history.clear();
         for &x in &s.history {
             self.history.push(x);
@@ -391,6 +516,9 @@ impl Mitigator {
         self.samples = s.samples;
         self.drift_var = s.drift_var;
         self.drift_count = s.drift_count;
+        self.resid_var = s.resid_var;
+        self.resid_count = s.resid_count;
+        self.cached = None;
         Ok(())
     }
 }
@@ -406,4 +534,8 @@ pub struct MitigatorState {
     pub samples: u64,
     pub drift_var: f64,
     pub drift_count: u64,
+    /// The plugged-in forecaster's σ̂ statistics and its own state.
+    pub resid_var: f64,
+    pub resid_count: u64,
+    pub forecaster: Option<Vec<f64>>,
 }

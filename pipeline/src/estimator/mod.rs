@@ -18,6 +18,7 @@ mod gate;
 mod history;
 mod least_squares;
 mod mitigator;
+mod window;
 
 pub use ar::{ArConfig, ArForecaster, MAX_ORDER};
 pub use gate::GateConfig;
@@ -25,6 +26,7 @@ pub use gate::{Cusum, GateState};
 pub use history::History;
 pub use history::Sample;
 pub use mitigator::{ConfigError, Evaluation, Mitigator, MitigatorConfig, MitigatorState, Mode};
+pub use window::{fill_window, ForecastChoice, WindowForecaster};
 
 /// Index of each base model in the stack, as reported by `selected_model`.
 pub mod model_index {

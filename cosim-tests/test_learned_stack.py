@@ -1,0 +1,157 @@
+"""FdiMitigation with `forecaster = learned_stack`: the models travel in the FMU's
+resources/models/, are loaded and verified in fmi2Instantiate, and drive Stage I and the
+eq 3.13 selection online; without them, or with a changed file, the FMU says why."""
+
+import ctypes
+import json
+import os
+
+import numpy as np
+import pytest
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import fmi2Error
+
+from cosim.scenario import Setup, attacked_robot, deviation, run
+
+SELECTION = os.path.join(os.path.dirname(__file__), "..", "models", "selection.json")
+# `selected_model` of each base model, as the modelDescription documents it.
+MODEL_NUMBERS = {"gru": 2, "lstm": 3, "cnn_lstm": 4, "resnet50_lstm": 5, "xception_lstm": 6, "ar": 7, "persistence": 8}
+SPAN = 60 + 7 * 6  # samples one Stage I image spans: M + (c' - 1)(M - L)
+
+
+def errors(r):
+    return [m for status, _, m in r.messages if status >= fmi2Error]
+
+
+def tones(n, ts=0.01):
+    t = np.arange(n) * ts
+    return 3.0 * np.sin(2 * np.pi * 1.1 * t) + 2.0 * np.sin(2 * np.pi * 0.6 * t + 0.4)
+
+
+def outputs(m):
+    s, vr = m.slave, m.vr
+    return (
+        s.getInteger([vr["complexity_level"]])[0],
+        s.getReal([vr["confidence"]])[0],
+        s.getInteger([vr["selected_model"]])[0],
+    )
+
+
+def test_stage1_and_the_selection_drive_the_outputs(raw):
+    m = raw("FdiMitigation").instantiate().initialize(parameters={"forecaster": 1, "sample_period": 0.01})
+    assert m.slave.getInteger([m.vr["forecaster"]]) == [1]
+    y, yc = m.vr["y_measured"], m.vr["y_corrected"]
+    level_1 = json.load(open(SELECTION))["assignment"]["per_level"][0]["model"]
+    seen = []
+    for k, v in enumerate(tones(SPAN + 30)):
+        m.slave.setReal([y], [v])
+        assert m.slave.getReal([yc]) == [v]  # no attack: the measurement passes
+        m.slave.doStep(k * 0.01, 0.01)
+        seen.append(outputs(m))
+    # Before the first image: unclassified, the eq 3.13 fallback (mean of the stack).
+    assert all(s == (0, 0.0, 0) for s in seen[: SPAN - 1])
+    level, confidence, model = seen[-1]
+    assert level == 1 and 0.35 <= confidence <= 1.0
+    assert model == MODEL_NUMBERS[level_1]
+    assert not errors(m)
+
+
+def test_least_squares_reports_no_classification(raw):
+    m = raw("FdiMitigation").instantiate().initialize()
+    for k, v in enumerate(tones(SPAN + 10)):
+        m.slave.setReal([m.vr["y_measured"]], [v])
+        m.slave.doStep(k * 0.05, 0.05)
+    assert outputs(m) == (0, 0.0, 1)
+
+
+def test_without_resources_the_stack_is_refused_with_a_message(raw):
+    r = raw("FdiMitigation")
+    s = r.slave
+    c = s.fmi2Instantiate(b"bare", 1, r.md.guid.encode(), None, ctypes.byref(r.callbacks), 0, 0)
+    assert c
+    s.component = c
+    s.setupExperiment(startTime=0.0)
+    s.setInteger([r.vr["forecaster"]], [1])
+    s.enterInitializationMode()
+    with pytest.raises(FMICallException):
+        s.exitInitializationMode()
+    assert any("learned models" in e and "no resource location" in e for e in errors(r)), r.messages
+
+
+def test_a_changed_model_file_fails_the_instantiation(raw):
+    r = raw("FdiMitigation")
+    path = os.path.join(r.dir, "resources", "models", "onnx", "gru.onnx")
+    with open(path, "ab") as f:
+        f.write(b"\0")
+    with pytest.raises(Exception):
+        r.instantiate()
+    text = r.text()
+    assert "gru.onnx" in text and "sha256" in text, r.messages
+
+
+@pytest.mark.parametrize("serialize", [False, True])
+def test_state_round_trip_with_the_stack_is_exact(raw, serialize):
+    m = raw("FdiMitigation").instantiate().initialize(parameters={"forecaster": 1, "sample_period": 0.01})
+    y, yc, level = m.vr["y_measured"], m.vr["y_corrected"], m.vr["complexity_level"]
+    signal = tones(220)
+    signal[170:185] += 4.0  # an attack inside the compared stretch
+    for k, v in enumerate(signal[:120]):
+        m.slave.setReal([y], [v])
+        m.slave.doStep(k * 0.01, 0.01)
+    state = m.slave.getFMUstate()
+    if serialize:
+        blob = m.slave.serializeFMUstate(state)
+        m.slave.freeFMUstate(state)
+        state = m.slave.deSerializeFMUstate(blob)
+
+    def rest():
+        out = []
+        for k, v in enumerate(signal[120:], start=120):
+            m.slave.setReal([y], [v])
+            out.append((m.slave.getReal([yc])[0], m.slave.getInteger([level])[0]))
+            m.slave.doStep(k * 0.01, 0.01)
+        return out
+
+    first = rest()
+    m.slave.setFMUstate(state)
+    second = rest()
+    assert first == second
+    assert {lv for _, lv in first} <= {1, 2, 3} and first[0][1] != 0
+    m.slave.freeFMUstate(state)
+
+
+def test_closed_loop_is_transparent_without_attack_and_deterministic(dist):
+    stack = {"forecaster": 1}
+    clean = run(Setup(scenario=2, attack=False, mitigation=False), dist)
+    quiet = run(Setup(scenario=2, attack=False, use_aux=False, mitigation_parameters=stack), dist)
+    robot = attacked_robot(2)
+    assert deviation(quiet, clean, robot).max() == 0.0
+    assert quiet.link["alarm"].max() == 0.0
+    a = run(Setup(scenario=2, use_aux=False, mitigation_parameters=stack), dist)
+    b = run(Setup(scenario=2, use_aux=False, mitigation_parameters=stack), dist)
+    assert np.array_equal(a.link["y_corrected"], b.link["y_corrected"])
+    # The chirp is flagged within two samples of its start (3 s).
+    first = a.time[a.link["alarm"] > 0.5].min()
+    assert 3.0 <= first <= 3.1 + 1e-9
+
+
+@pytest.mark.parametrize("name", sorted(MODEL_NUMBERS))
+def test_a_base_model_alone_is_used_whatever_stage1_says(raw, name):
+    number = MODEL_NUMBERS[name]
+    m = raw("FdiMitigation").instantiate().initialize(parameters={"forecaster": number, "sample_period": 0.01})
+    seen = []
+    for k, v in enumerate(tones(SPAN + 6)):
+        m.slave.setReal([m.vr["y_measured"]], [v])
+        m.slave.doStep(k * 0.01, 0.01)
+        seen.append(outputs(m))
+    assert all(model == number for _, _, model in seen)
+    assert seen[SPAN - 2][0] == 0 and seen[-1][0] == 1  # Stage I still classifies and reports
+    assert not errors(m)
+
+
+def test_an_unknown_forecaster_lists_the_kinds(raw):
+    m = raw("FdiMitigation").instantiate()
+    m.slave.setupExperiment(startTime=0.0)
+    with pytest.raises(FMICallException):
+        m.slave.setInteger([m.vr["forecaster"]], [9])
+    assert any("learned_stack" in e and "persistence" in e for e in errors(m)), m.messages

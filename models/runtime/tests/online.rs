@@ -1,0 +1,119 @@
+//! The learned stack as the mitigator's forecaster, on the committed models: Stage I
+//! classifies on its frame grid only, eq 3.13 picks the assigned model or the fallback
+//! mean, and the choice survives a state round trip.
+
+mod common;
+
+use std::sync::Arc;
+
+use common::models_dir;
+use fdi_models::online::{model_number, FALLBACK_MEAN};
+use fdi_models::{ModelStack, StackForecaster};
+use fdi_pipeline::estimator::{History, Sample, WindowForecaster};
+
+fn stack() -> Arc<ModelStack> {
+    Arc::new(ModelStack::load(&models_dir()).unwrap())
+}
+
+fn history(values: impl Iterator<Item = f64>) -> History {
+    let mut h = History::with_capacity(200);
+    for z in values {
+        h.push(Sample {
+            z,
+            u: 0.0,
+            measured: true,
+            raw: z,
+        });
+    }
+    h
+}
+
+/// A sum of two tones sampled at the benchmark's 10 ms (generating class 1).
+fn tones(n: usize) -> impl Iterator<Item = f64> {
+    (0..n).map(|k| {
+        let t = k as f64 * 0.01;
+        3.0 * (std::f64::consts::TAU * 1.1 * t).sin() + 2.0 * (std::f64::consts::TAU * 0.6 * t + 0.4).sin()
+    })
+}
+
+/// Seeded uniform white noise in [-5, 5] (generating class 3).
+fn noise(n: usize) -> impl Iterator<Item = f64> {
+    let mut s = 0x2545_f491_4f6c_dd1du64;
+    (0..n).map(move |_| {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64 * 10.0 - 5.0
+    })
+}
+
+fn window_of(h: &History, k: usize) -> Vec<f64> {
+    (0..k).rev().map(|age| h.get(age).z).collect()
+}
+
+#[test]
+fn before_any_classification_the_fallback_mean_predicts() {
+    let stack = stack();
+    let mut f = StackForecaster::new(Arc::clone(&stack)).unwrap();
+    assert_eq!(f.choice().level, 0);
+    assert_eq!(f.choice().model, FALLBACK_MEAN);
+    let w: Vec<f64> = tones(60).collect();
+    let fallback = &stack.config.selection.fallback;
+    let mean = fallback
+        .iter()
+        .map(|name| {
+            let (_, model) = stack.forecasters.iter().find(|(n, _)| n == name).unwrap();
+            model.predict(&w).unwrap()
+        })
+        .sum::<f64>()
+        / fallback.len() as f64;
+    assert_eq!(f.predict(&w), mean);
+}
+
+#[test]
+fn stage1_classifies_on_its_grid_and_eq_3_13_selects() {
+    let stack = stack();
+    let mut f = StackForecaster::new(Arc::clone(&stack)).unwrap();
+    let span = f.history_needed();
+    assert_eq!(span, 102, "M + (c' - 1)(M - L) with the paper's M = 60, L = 54, c' = 8");
+
+    // Too few samples: nothing classified.
+    f.observe(&history(tones(span - 6)), (span - 6) as u64);
+    assert_eq!(f.choice().level, 0);
+
+    let h = history(tones(span));
+    f.observe(&h, span as u64);
+    let c = f.choice();
+    assert_eq!(c.level, 1, "a sum of tones is class 1, got {c:?}");
+    let assigned = &stack.config.assignment.per_level[0].model;
+    let tau = stack.config.selection.tau_c[0];
+    assert!(c.confidence >= tau, "{c:?} below tau_c {tau}");
+    assert_eq!(c.model, model_number(assigned).unwrap());
+    let w = window_of(&h, 60);
+    let (_, model) = stack.forecasters.iter().find(|(n, _)| n == assigned).unwrap();
+    assert_eq!(f.predict(&w), model.predict(&w).unwrap());
+
+    // White noise arrives: off the frame grid nothing changes, on it the level follows.
+    let h = history(tones(span).chain(noise(span)));
+    f.observe(&h, 2 * span as u64 - 1);
+    assert_eq!(f.choice(), c);
+    f.observe(&h, 2 * span as u64);
+    assert_eq!(f.choice().level, 3, "white noise is class 3, got {:?}", f.choice());
+}
+
+#[test]
+fn the_choice_round_trips_and_bad_states_are_refused() {
+    let mut f = StackForecaster::new(stack()).unwrap();
+    let h = history(noise(102));
+    f.observe(&h, 102);
+    let state = f.export_state();
+    assert_eq!(state.len(), 2);
+    let mut g = StackForecaster::new(stack()).unwrap();
+    g.import_state(&state).unwrap();
+    assert_eq!(g.choice(), f.choice());
+    g.import_state(&[]).unwrap();
+    assert_eq!(g.choice().level, 0);
+    for bad in [&[0.0, 0.5][..], &[4.0, 0.5], &[1.5, 0.5], &[1.0, 1.5], &[1.0]] {
+        assert!(g.import_state(bad).is_err(), "{bad:?} accepted");
+    }
+}
