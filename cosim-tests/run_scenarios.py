@@ -1,12 +1,12 @@
 """The demo: Scenarios I and II of the paper (§4.B) co-simulated through fmpy.
 
 For each scenario it runs no attack / chirp attack unmitigated / chirp attack mitigated
-(and Scenario I again without the odometry input, and both with the learned stack of
-models/ as the forecaster), prints a table of the attacked robot's
+(and Scenario I again without the odometry input, and no attack with the learned stack
+in the loop), prints a table of the attacked robot's
 deviation from the no-attack run, writes one CSV per run and PNG plots like the paper's
 Fig. 6 and Fig. 8 (paths) and the attacked link over time. A second table reports slow
-ramp attacks, which a residual test finds hard; a third puts each base model of the
-learned stack alone into the loop (`forecaster` = its number).
+ramp attacks, which a residual test finds hard; a third compares every `forecaster` in
+the loop: the least-squares AR, the learned stack, and each of its base models alone.
 
 Usage: python cosim-tests/run_scenarios.py [--dist dist] [--out out]
 """
@@ -134,7 +134,6 @@ def main():
         if sc == 1:
             runs["attack, mitigated, no odometry"] = run(Setup(scenario=1, attack=True, mitigation=True, use_aux=False), args.dist)
         stack = {"forecaster": 1}
-        runs["attack, mitigated, learned stack"] = run(Setup(scenario=sc, use_aux=False, mitigation_parameters=stack), args.dist)
         runs["no attack, learned stack in the loop"] = run(Setup(scenario=sc, attack=False, use_aux=False, mitigation_parameters=stack), args.dist)
         name = "I" if sc == 1 else "II"
         for label, r in runs.items():
@@ -166,7 +165,9 @@ def main():
             print(f"{'I' if sc == 1 else 'II':<10} {kind:<18} {rate:6.2f} {mx:8.3f} {rms:8.3f} {umx:16.3f} {alarm_s:>12}")
 
     print("\nEach forecaster alone in the loop, chirp attack, signal only; deviation [m]:\n")
-    print(f"{'scenario':<10} {'forecaster':<32} {'max':>8} {'rms':>8} {'clears after end':>17}")
+    print("(Stage I: share of the samples at each complexity level, 0 = not classified yet; model: the")
+    print("selected_model that served the most samples during the attack, 0 = eq 3.13 fallback mean)\n")
+    print(f"{'scenario':<10} {'forecaster':<32} {'max':>8} {'rms':>8} {'clears after end':>17}  {'Stage I levels 0/1/2/3 %':<26} {'model in attack':>15}")
     for sc in (1, 2):
         clean = run(Setup(scenario=sc, attack=False, mitigation=False), args.dist)
         for label, number in FORECASTERS.items():
@@ -174,7 +175,10 @@ def main():
             mx, rms = stats(deviation(r, clean, attacked_robot(sc)))
             clear = cleared_after(r)
             clear_s = f"{clear:.2f} s" if np.isfinite(clear) else "never"
-            print(f"{'I' if sc == 1 else 'II':<10} {label:<32} {mx:8.3f} {rms:8.3f} {clear_s:>17}")
+            levels = "/".join(f"{100 * np.mean(r.link['complexity_level'] == lv):.0f}" for lv in range(4))
+            during = r.link["selected_model"][(r.time >= 3.0) & (r.time < 10.0)].astype(int)
+            model = np.bincount(during).argmax()
+            print(f"{'I' if sc == 1 else 'II':<10} {label:<32} {mx:8.3f} {rms:8.3f} {clear_s:>17}  {levels:<26} {model:>15}")
     print(f"\nCSV files and plots: {os.path.abspath(args.out)}")
 
 

@@ -33,7 +33,7 @@ class Run:
     time: np.ndarray
     pose: np.ndarray  # (T, N, 3): x, y, theta
     reference: np.ndarray  # (T, N, 2): each robot's reference point
-    link: dict = field(default_factory=dict)  # y, y_attacked, y_corrected, a, attack_estimate, alarm
+    link: dict = field(default_factory=dict)  # y, y_attacked, y_corrected, a, attack_estimate, alarm, ...
 
 
 @dataclass
@@ -74,7 +74,7 @@ def run(setup: Setup, dist: str) -> Run:
         time = np.arange(steps) * setup.step
         pose = np.zeros((steps, N, 3))
         reference = np.zeros((steps, N, 2))
-        rec = {k: np.zeros(steps) for k in ["y", "y_attacked", "y_corrected", "a", "attack_estimate", "alarm", "aux_rate", "residual_score"]}
+        rec = {k: np.zeros(steps) for k in ["y", "y_attacked", "y_corrected", "a", "attack_estimate", "alarm", "aux_rate", "residual_score", "complexity_level", "selected_model"]}
         for k in range(steps):
             t = k * setup.step
             out = np.array(plant.get_reals(out_vrs)).reshape(N, len(fields))
@@ -87,15 +87,16 @@ def run(setup: Setup, dist: str) -> Run:
             if attack is not None:
                 attack.set({"y": y})
                 y_att, a = attack.get("y_attacked"), attack.get("a")
-            y_cor, a_hat, alarm, score = y_att, 0.0, False, 0.0
+            y_cor, a_hat, alarm, score, level, model = y_att, 0.0, False, 0.0, 0, 0
             aux = out[j - 1][5 if axis == "x" else 6]
             if mitigation is not None:
                 mitigation.set({"y_measured": y_att, "aux_rate": aux})
                 y_cor, a_hat, alarm = mitigation.get("y_corrected"), mitigation.get("attack_estimate"), mitigation.get("alarm")
                 score = mitigation.get("residual_score")
+                level, model = mitigation.get("complexity_level"), mitigation.get("selected_model")
             values[attacked_index] = y_cor
             plant.set_reals(link_vrs, values)
-            for key, val in zip(rec, [y, y_att, y_cor, a, a_hat, alarm, aux, score]):
+            for key, val in zip(rec, [y, y_att, y_cor, a, a_hat, alarm, aux, score, level, model]):
                 rec[key][k] = val
             for f in (plant, attack, mitigation):
                 if f is not None:
