@@ -92,3 +92,31 @@ fn robot_formation_and_mitigation_step_through_the_fmi_crate() {
     // Past the stop time the FMU refuses the step.
     assert!(m.do_step(5.0, 0.05, true).is_err());
 }
+
+#[test]
+fn the_learned_stack_loads_from_the_resources_this_importer_gives() {
+    let mitigation = fmu("FdiMitigation");
+    let mut m = mitigation.instantiate_cs("stack", false, false).unwrap();
+    m.setup_experiment(None, 0.0, None).unwrap();
+    m.set_integer(&[vr(&mitigation, "forecaster")], &[1]).unwrap();
+    m.set_real(&[vr(&mitigation, "sample_period")], &[0.01]).unwrap();
+    Common::enter_initialization_mode(&mut m).unwrap();
+    Common::exit_initialization_mode(&mut m).unwrap();
+    let ym = vr(&mitigation, "y_measured");
+    let (level, model) = (vr(&mitigation, "complexity_level"), vr(&mitigation, "selected_model"));
+    let mut out = [0];
+    for k in 0..110 {
+        let t = k as f64 * 0.01;
+        let y = 3.0 * (std::f64::consts::TAU * 1.1 * t).sin() + 2.0 * (std::f64::consts::TAU * 0.6 * t + 0.4).sin();
+        m.set_real(&[ym], &[y]).unwrap();
+        m.do_step(t, 0.01, true).unwrap();
+    }
+    m.get_integer(&[level], &mut out).unwrap();
+    assert_eq!(out[0], 1, "Stage I classified a sum of tones as level 1");
+    m.get_integer(&[model], &mut out).unwrap();
+    assert!(
+        (2..=8).contains(&out[0]),
+        "a base model of the stack serves: {}",
+        out[0]
+    );
+}
