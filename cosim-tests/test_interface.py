@@ -156,9 +156,10 @@ def drive(slave, vr_in, values, t0=0.0, h=0.05):
 
 
 @pytest.mark.parametrize("serialize", [False, True])
-def test_fmu_state_round_trip_is_exact(raw, serialize):
-    m = raw("FdiMitigation").instantiate().initialize()
-    y, yc = m.vr["y_measured"], m.vr["y_corrected"]
+@pytest.mark.parametrize("forecaster", [0, 1])  # least_squares, learned_stack
+def test_fmu_state_round_trip_is_exact(raw, serialize, forecaster):
+    m = raw("FdiMitigation").instantiate().initialize(parameters={"forecaster": forecaster})
+    y, yc, level = m.vr["y_measured"], m.vr["y_corrected"], m.vr["complexity_level"]
     rng = np.random.default_rng(0)
     signal = np.cumsum(rng.standard_normal(200)) * 0.05
     signal[150:170] += 3.0  # an attack inside the compared stretch
@@ -173,7 +174,7 @@ def test_fmu_state_round_trip_is_exact(raw, serialize):
         out = []
         for k, v in enumerate(signal[100:], start=100):
             m.slave.setReal([y], [v])
-            out.append(m.slave.getReal([yc])[0])
+            out.append((m.slave.getReal([yc])[0], m.slave.getInteger([level])[0]))
             m.slave.doStep(k * 0.05, 0.05)
         return out
 
@@ -182,6 +183,8 @@ def test_fmu_state_round_trip_is_exact(raw, serialize):
     assert m.slave.getReal([0]) == [pytest.approx(100 * 0.05)]
     second = rest()
     assert first == second
+    # The stack classifies from sample 102 on, inside the compared stretch.
+    assert (first[-1][1] != 0) == (forecaster == 1)
     m.slave.freeFMUstate(state)
 
 

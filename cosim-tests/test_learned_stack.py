@@ -89,37 +89,6 @@ def test_a_changed_model_file_fails_the_instantiation(raw):
     assert "gru.onnx" in text and "sha256" in text, r.messages
 
 
-@pytest.mark.parametrize("serialize", [False, True])
-def test_state_round_trip_with_the_stack_is_exact(raw, serialize):
-    m = raw("FdiMitigation").instantiate().initialize(parameters={"forecaster": 1, "sample_period": 0.01})
-    y, yc, level = m.vr["y_measured"], m.vr["y_corrected"], m.vr["complexity_level"]
-    signal = tones(220)
-    signal[170:185] += 4.0  # an attack inside the compared stretch
-    for k, v in enumerate(signal[:120]):
-        m.slave.setReal([y], [v])
-        m.slave.doStep(k * 0.01, 0.01)
-    state = m.slave.getFMUstate()
-    if serialize:
-        blob = m.slave.serializeFMUstate(state)
-        m.slave.freeFMUstate(state)
-        state = m.slave.deSerializeFMUstate(blob)
-
-    def rest():
-        out = []
-        for k, v in enumerate(signal[120:], start=120):
-            m.slave.setReal([y], [v])
-            out.append((m.slave.getReal([yc])[0], m.slave.getInteger([level])[0]))
-            m.slave.doStep(k * 0.01, 0.01)
-        return out
-
-    first = rest()
-    m.slave.setFMUstate(state)
-    second = rest()
-    assert first == second
-    assert {lv for _, lv in first} <= {1, 2, 3} and first[0][1] != 0
-    m.slave.freeFMUstate(state)
-
-
 def test_closed_loop_is_transparent_without_attack_and_deterministic(dist):
     stack = {"forecaster": 1}
     clean = run(Setup(scenario=2, attack=False, mitigation=False), dist)
