@@ -89,6 +89,27 @@ def test_a_changed_model_file_fails_the_instantiation(raw):
     assert "gru.onnx" in text and "sha256" in text, r.messages
 
 
+def test_models_are_read_once_at_instantiation_never_per_step(raw):
+    import shutil
+
+    m = raw("FdiMitigation").instantiate()
+    # Gone after fmi2Instantiate: initialisation, steps, reset and state restore go on.
+    shutil.rmtree(os.path.join(m.dir, "resources", "models"))
+    m.initialize(parameters={"forecaster": 1, "sample_period": 0.01})
+    y = m.vr["y_measured"]
+    for k, v in enumerate(tones(SPAN)):
+        m.slave.setReal([y], [v])
+        m.slave.doStep(k * 0.01, 0.01)
+    assert outputs(m)[0] == 1
+    state = m.slave.getFMUstate()
+    m.slave.reset()
+    m.initialize(parameters={"forecaster": 1, "sample_period": 0.01})
+    m.slave.setFMUstate(state)
+    assert outputs(m)[0] == 1
+    m.slave.freeFMUstate(state)
+    assert not errors(m)
+
+
 def test_closed_loop_is_transparent_without_attack_and_deterministic(dist):
     stack = {"forecaster": 1}
     clean = run(Setup(scenario=2, attack=False, mitigation=False), dist)

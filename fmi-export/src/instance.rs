@@ -95,7 +95,7 @@ impl<M: FmuModel> Instance<M> {
     /// Builds the model and applies every start value of the table.
     pub fn new(logger: Logger, ctx: InstantiateContext) -> Result<Self, FmiError> {
         let table = variables::Table::of::<M>();
-        let model = Self::fresh_model(&table, &ctx)?;
+        let model = Self::fresh_model(&table, &ctx, None)?;
         Ok(Instance {
             magic: INSTANCE_MAGIC,
             logger,
@@ -113,8 +113,13 @@ impl<M: FmuModel> Instance<M> {
         })
     }
 
-    fn fresh_model(table: &variables::Table, ctx: &InstantiateContext) -> Result<M, FmiError> {
-        let mut model = M::new(ctx)?;
+    /// `model` (a new one from [`FmuModel::new`], or `renewed` from the current one) with
+    /// every start value applied.
+    fn fresh_model(table: &variables::Table, ctx: &InstantiateContext, renewed: Option<&M>) -> Result<M, FmiError> {
+        let mut model = match renewed {
+            Some(m) => m.renew(ctx)?,
+            None => M::new(ctx)?,
+        };
         for v in table.variables() {
             match v.var_type {
                 VarType::Real { start: Some(s), .. } if v.vr != TIME_VR => model.set_real(v.vr, s)?,
@@ -195,7 +200,7 @@ impl<M: FmuModel> Instance<M> {
 
     /// Back to the state right after instantiation, start values included.
     pub fn reset(&mut self) -> Result<(), FmiError> {
-        self.model = Self::fresh_model(&self.table, &self.ctx)?;
+        self.model = Self::fresh_model(&self.table, &self.ctx, Some(&self.model))?;
         self.time = 0.0;
         self.experiment = Experiment {
             start_time: 0.0,

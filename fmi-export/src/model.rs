@@ -377,6 +377,13 @@ pub trait FmuModel: Sized + Send + 'static {
 
     fn new(ctx: &InstantiateContext) -> Result<Self, ModelError>;
 
+    /// The model `fmi2Reset` starts again from, as after instantiation (start values are
+    /// applied afterwards, as after [`FmuModel::new`]). The default builds a new one; a model
+    /// that loaded resources at instantiation hands them on instead of reading them again.
+    fn renew(&self, ctx: &InstantiateContext) -> Result<Self, ModelError> {
+        Self::new(ctx)
+    }
+
     fn get_real(&self, vr: u32) -> f64;
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), ModelError>;
     fn get_integer(&self, _vr: u32) -> i32 {

@@ -23,7 +23,7 @@
 //!
 //! The models (`resources/models/selection.json` and the ONNX files it names) are read,
 //! verified against their sha256 and optimised once, in `fmi2Instantiate`, and shared by
-//! every later (re)initialisation and state restore of the instance. An FMU given no
+//! every later reset, (re)initialisation and state restore of the instance. An FMU given no
 //! resources runs `least_squares` only.
 
 use std::sync::Arc;
@@ -113,6 +113,23 @@ impl From<&Evaluation> for Outputs {
 }
 
 impl FdiMitigation {
+    fn with_stack(stack: Result<Arc<ModelStack>, String>) -> Self {
+        FdiMitigation {
+            cfg: MitigatorConfig::default(),
+            forecaster: LEAST_SQUARES,
+            stack,
+            sample_period: 0.05,
+            mitigator: None,
+            y: 0.0,
+            aux: 0.0,
+            t0: 0.0,
+            time: 0.0,
+            k: 0,
+            current: Outputs::default(),
+            last_alarm: false,
+        }
+    }
+
     fn at_sample_instant(&self) -> bool {
         (self.t0 + self.k as f64 * self.sample_period - self.time).abs()
             <= 1e-9 * self.sample_period.max(self.time.abs())
@@ -247,20 +264,12 @@ impl FmuModel for FdiMitigation {
     }
 
     fn new(ctx: &InstantiateContext) -> Result<Self, ModelError> {
-        Ok(FdiMitigation {
-            cfg: MitigatorConfig::default(),
-            forecaster: LEAST_SQUARES,
-            stack: load_stack(ctx.resources.as_deref())?,
-            sample_period: 0.05,
-            mitigator: None,
-            y: 0.0,
-            aux: 0.0,
-            t0: 0.0,
-            time: 0.0,
-            k: 0,
-            current: Outputs::default(),
-            last_alarm: false,
-        })
+        Ok(Self::with_stack(load_stack(ctx.resources.as_deref())?))
+    }
+
+    /// `fmi2Reset` keeps the models loaded at instantiation.
+    fn renew(&self, _ctx: &InstantiateContext) -> Result<Self, ModelError> {
+        Ok(Self::with_stack(self.stack.clone()))
     }
 
     fn get_real(&self, r: u32) -> f64 {
