@@ -1,9 +1,10 @@
 """`python -m models.train all` reproduces every committed model and number:
 
 1. `forecasters`   the five networks, AR(p), persistence; ONNX + parity tensors
-2. `classifier`    the complexity classifier CNN at ζ = 32, 64 and 128
+2. `classifier`    the complexity classifier CNN at ζ = 32, 64, 128 and 227 (227 with --threads 1)
 3. `times`         `cargo run --release -p fdi-models --bin measure-times` (Rust/tract)
-4. `sweep-times`   tract time at ζ = 227 (an untrained export, not committed)
+4. `sweep-times`   tract time at ζ = 227 on an untrained export (not committed; measured before
+                   ζ = 227 was trained, kept in results.json for comparison)
 5. `select`        assignment (eq 3.12), τ_c, selection (eq 3.13) -> models/selection.json
 6. `report`        models/REPORT.md
 
@@ -47,6 +48,8 @@ def main():
     train_forecasters.main([])
     for zeta in ("32", "64", "128"):
         train_classifier.main(["--zeta", zeta])
+    # ζ = 227 on one torch thread, the other core left to other work (as committed).
+    train_classifier.main(["--zeta", "227", "--threads", "1"])
     times([])
     sweep.main(["--zeta", "227"])
     select.main([])

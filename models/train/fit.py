@@ -27,10 +27,12 @@ def predict(model: nn.Module, x: np.ndarray, batch: int = 1024) -> np.ndarray:
 
 
 def train(model: nn.Module, name: str, x_train, y_train, x_val, y_val, loss_fn,
-          epochs: int, batch: int, lr: float, seed: int) -> dict:
+          epochs: int, batch: int, lr: float, seed: int, val_batch: int = 512) -> dict:
     """Adam with a one-cycle schedule; returns the timing and the loss history.
 
     The weights of the epoch with the lowest validation loss are loaded at the end.
+    `val_batch` only bounds the memory of the validation pass (eval mode: the loss does
+    not depend on it beyond float rounding).
     """
     seed_everything(seed)
     dev = device()
@@ -59,9 +61,10 @@ def train(model: nn.Module, name: str, x_train, y_train, x_val, y_val, loss_fn,
             total += loss.item() * len(idx)
         model.eval()
         with torch.no_grad():
-            val = sum(loss_fn(model(xv[i : i + 512]), yv[i : i + 512]).item() * len(yv[i : i + 512])
-                      for i in range(0, len(xv), 512)) / len(xv)
-        history.append({"epoch": epoch + 1, "train_loss": total / len(x_train), "val_loss": val})
+            val = sum(loss_fn(model(xv[i : i + val_batch]), yv[i : i + val_batch]).item()
+                      * len(yv[i : i + val_batch]) for i in range(0, len(xv), val_batch)) / len(xv)
+        history.append({"epoch": epoch + 1, "train_loss": total / len(x_train), "val_loss": val,
+                        "seconds": round(time.perf_counter() - start, 1)})
         bar.set_postfix(train=f"{total / len(x_train):.4f}", val=f"{val:.4f}")
         if val < best[0]:
             best = (val, copy.deepcopy(model.state_dict()), epoch + 1)

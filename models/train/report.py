@@ -24,6 +24,16 @@ def us(x):
     return "—" if x is None else (f"{x / 1000:.2f} ms" if x >= 1000 else f"{x:.1f} µs")
 
 
+def run_note(c):
+    """How a classifier was trained where it departs from the defaults (threads, subset)."""
+    notes = []
+    if "threads_option" in c:
+        notes.append(f"{c['threads']} thread" + ("s" if c["threads"] != 1 else ""))
+    if "train_subset" in c:
+        notes.append(f"{c['train_subset']['images']} of {c['train_subset']['of']} training images")
+    return f" ({', '.join(notes)})" if notes else ""
+
+
 def precision_recall(m):
     r = len(m)
     prec = [m[i][i] / max(1, sum(m[i])) * 100 for i in range(r)]
@@ -78,7 +88,7 @@ def main():
         else:
             w(f"| {label(n)} | 0 | fitted per window | 0 s | — |")
     for z, c in sorted(cl.items(), key=lambda kv: int(kv[0])):
-        w(f"| classifier ζ = {z} | {c['parameters']:,} | {c['epochs']} ({c['best_epoch']}) | {c['train_seconds']:.0f} s | {c['device']} |")
+        w(f"| classifier ζ = {z} | {c['parameters']:,} | {c['epochs']} ({c['best_epoch']}) | {c['train_seconds']:.0f} s | {c['device']}{run_note(c)} |")
     w("")
     if "gru" in fc and "padded_gru_max_abs_diff" in fc["gru"]:
         w(f"GRU export: input padded to two features with a zero weight column (tract's \"GruSeq: xw not "
@@ -158,11 +168,35 @@ def main():
     for z, t in sorted(trained.items(), key=lambda kv: int(kv[0])):
         cz = cl[z]
         w(f"| {z} | {f(cz['validation_accuracy'], 2)} | {f(cz['test_accuracy'], 2)} | {f(cz['test_accuracy_pure'], 2)} "
-          f"| {us(t['mean_us'])} | {us(t['p99_us'])} | {cz['train_seconds']:.0f} s |")
+          f"| {us(t['mean_us'])} | {us(t['p99_us'])} | {cz['train_seconds']:.0f} s{run_note(cz)} |")
     for z, t in sorted(res.get("sweep_times", {}).items(), key=lambda kv: int(kv[0])):
+        if z in trained:
+            continue
         w(f"| {z} | not trained | not trained | not trained | {us(t['mean_us'])} (untrained weights) | {us(t['p99_us'])} | — |")
-    w("\nζ = 227 was not trained: its data set is about 4.3 GB and one epoch would take about 8 minutes "
-      "on these two cores; its time does not depend on the weights, so it is measured on an untrained export.")
+    if "227" not in trained:
+        w("\nζ = 227 was not trained: its data set is about 4.3 GB and one epoch would take about 8 minutes "
+          "on these two cores; its time does not depend on the weights, so it is measured on an untrained export.")
+    for z in sorted(trained, key=int):
+        cz = cl[z]
+        if "threads_option" not in cz and "train_subset" not in cz:
+            continue
+        seen = "a seeded subset of " if "train_subset" in cz else "all "
+        others = sorted({c["threads"] for k, c in cl.items() if k != z and "threads" in c})
+        images = sum(cz.get(f"{p}_images", 0) for p in ("train", "validation", "test"))
+        gb = images * cz["channels"] * int(z) ** 2 * 4 / 1e9
+        w(f"\nζ = {z} was trained with {cz['threads']} torch thread{'s' if cz['threads'] != 1 else ''} "
+          f"(the other ζ with {' or '.join(map(str, others))}, so the training times do not compare) for "
+          f"{cz['epochs']} epochs (best {cz['best_epoch']}) on {seen}{cz['train_images']} training images, "
+          f"{cz['train_seconds'] / cz['epochs']:.0f} s per epoch; its data set is {gb:.1f} GB of float32 images."
+          + (f" Epochs: {cz['note']}." if "note" in cz else ""))
+        t = trained[z]
+        if "budget_s" in t:
+            w(f"Its tract time was measured on its own (`measure-times --models DIR --seconds {t['budget_s']:g}`, "
+              f"{t['calls']} calls, so its p99 is their maximum), after the others, with the second core busy "
+              "with other work.")
+        if z in res.get("sweep_times", {}):
+            st = res["sweep_times"][z]
+            w(f"The untrained export of the same shape measured before: {us(st['mean_us'])} (p99 {us(st['p99_us'])}).")
     w(f"\nDefault: ζ = {zeta}, the smallest ζ whose validation accuracy is within one point of the best trained "
       "one and whose tract time is under a tenth of the robots' 50 ms sample period.\n")
 
@@ -173,8 +207,11 @@ def main():
       "- Our labels: generating classes, because the paper's OIPE labelling collapses to one level on our "
       "data (Stage I).\n"
       "- Our sizes: networks reduced to train on two CPU cores in minutes (ResNet-50 at 1/8 width, Xception "
-      "at 1/4-1/8 width, recurrent layers of 64); the classifier trained at ζ = 32, 64 and 128 instead of 227.\n"
-      "- Our stack is heterogeneous: AR(p) and persistence compete in the assignment, and at ε = 0.4 with "
+      "at 1/4-1/8 width, recurrent layers of 64); "
+      + (f"the classifier trained at ζ = 227 (the paper's size) for only {cl['227']['epochs']} epochs, "
+         "besides ζ = 32, 64 and 128.\n" if "227" in cl else
+         "the classifier trained at ζ = 32, 64 and 128 instead of 227.\n")
+      + "- Our stack is heterogeneous: AR(p) and persistence compete in the assignment, and at ε = 0.4 with "
       "min-max normalised terms the cheap models win wherever the networks are not clearly more accurate.\n")
     REPORT.write_text("\n".join(out) + "\n")
     print(f"wrote {REPORT}")

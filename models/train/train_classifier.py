@@ -8,6 +8,13 @@ the samples an image spans (its majority; `image_class` in the generator's manif
 Writes models/onnx/classifier_zeta<Z>.onnx, models/tensors/classifier_zeta<Z>_*.npy,
 out/models/classifier_zeta<Z>.npz (validation and test confidences) and the section
 `classifier` of models/results.json.
+
+`--threads N` sets torch's intra-op threads (default: torch's own, all cores);
+`--train-subset N` trains on a seeded random subset of N training images (default: all).
+Both, when given, are recorded in results.json next to the numbers they produced.
+ζ = 227 was trained with `--threads 1` (one of the two cores left to other work):
+
+    python -m models.train classifier --zeta 227 --threads 1
 """
 
 import argparse
@@ -22,8 +29,12 @@ from .common import SEED, WORK, load_json, RESULTS, seed_everything, update_resu
 from .fit import predict, train
 from .forecasters import parameter_count
 
-EPOCHS = {32: 12, 64: 8, 128: 5, 227: 3}
+EPOCHS = {32: 12, 64: 8, 128: 5, 227: 4}
 PARITY_IMAGES = {32: 6, 64: 3, 128: 2, 227: 1}
+# Batch of the validation and prediction passes: bounds their memory only (eval mode).
+EVAL_BATCH = {227: 64}
+# Why a size departs from the others, recorded beside its numbers.
+NOTES = {227: '4, not 5 as at ζ = 128, so that data generation, training and export fit in about 75 minutes of wall time on one thread (about 10-11 minutes an epoch)'}
 
 
 def confusion(pred: np.ndarray, actual: np.ndarray, r: int = 3) -> list:
@@ -40,32 +51,47 @@ def main(argv=None):
     parser.add_argument("--epochs", type=int)
     parser.add_argument("--batch", type=int, default=64)
     parser.add_argument("--lr", type=float, default=1e-3)
+    parser.add_argument("--threads", type=int, help="torch intra-op threads (default: torch's own)")
+    parser.add_argument("--train-subset", type=int, help="train on a seeded random subset of this many images")
     args = parser.parse_args(argv)
     zeta = args.zeta
     epochs = args.epochs or EPOCHS.get(zeta, 5)
+    if args.threads:
+        torch.set_num_threads(args.threads)
 
     data.generate(zeta)
     images = {p: data.load(zeta, p, "images") for p in data.PARTS}
     labels = {p: data.load(zeta, p, "image_class").astype(np.int64) - 1 for p in data.PARTS}
+    train_images = len(images["train"])
+    if args.train_subset and args.train_subset < train_images:
+        keep = np.sort(np.random.default_rng(SEED).choice(train_images, args.train_subset, replace=False))
+        images["train"], labels["train"] = images["train"][keep], labels["train"][keep]
     offset = float(images["train"].mean())
     scale = float(images["train"].std())
-    norm = {p: ((images[p] - offset) / scale).astype(np.float32) for p in data.PARTS}
+    channels = int(images["train"].shape[1])
+    norm = {}
+    for p in data.PARTS:
+        norm[p] = ((images[p] - offset) / scale).astype(np.float32, copy=False)
+        if p != "test":  # the raw test images give the parity tensors; the rest can go
+            del images[p]
+    eval_batch = EVAL_BATCH.get(zeta)
 
     seed_everything(SEED)
-    net = ComplexityClassifier(zeta, in_channels=images["train"].shape[1])
+    net = ComplexityClassifier(zeta, in_channels=channels)
     info = train(net, f"classifier ζ={zeta}", norm["train"], labels["train"], norm["validation"],
-                 labels["validation"], nn.CrossEntropyLoss(), epochs, args.batch, args.lr, SEED)
+                 labels["validation"], nn.CrossEntropyLoss(), epochs, args.batch, args.lr, SEED,
+                 **({"val_batch": eval_batch} if eval_batch else {}))
     net.cpu()
     (WORK / "checkpoints").mkdir(parents=True, exist_ok=True)
     torch.save(net.state_dict(), WORK / "checkpoints" / f"classifier_zeta{zeta}.pt")
     exported = WithSoftmax(net).eval()
-    conf = {p: predict(exported, norm[p], batch=128) for p in ("validation", "test")}
+    conf = {p: predict(exported, norm[p], batch=eval_batch or 128) for p in ("validation", "test")}
     name = f"classifier_zeta{zeta}"
     np.savez(WORK / f"{name}.npz", **{f"{p}/confidence": c for p, c in conf.items()},
              **{f"{p}/label": labels[p] for p in data.PARTS},
              **{f"{p}/end": data.load(zeta, p, "image_end") for p in data.PARTS},
              **{f"{p}/pure": data.load(zeta, p, "image_pure") for p in data.PARTS})
-    info["onnx"] = export.export(exported, torch.zeros(1, *images["train"].shape[1:]), name, "image", "confidence")
+    info["onnx"] = export.export(exported, torch.zeros(1, *images["test"].shape[1:]), name, "image", "confidence")
     # Parity on the least confident test images: a saturated softmax (1.0, 0.0, 0.0)
     # would hide most differences between tract and PyTorch.
     pick = np.sort(np.argsort(conf["test"].max(axis=1), kind="stable")[: PARITY_IMAGES.get(zeta, 1)])
@@ -74,7 +100,15 @@ def main(argv=None):
     info["normalisation"] = {"offset": offset, "scale": scale}
     info["parameters"] = parameter_count(net)
     info["zeta"] = zeta
-    info["channels"] = int(images["train"].shape[1])
+    info["channels"] = channels
+    if args.threads:
+        info["threads_option"] = args.threads
+    if args.train_subset and args.train_subset < train_images:
+        info["train_subset"] = {"images": int(args.train_subset), "of": train_images,
+                                "rule": f"numpy default_rng({SEED}).choice without replacement, sorted"}
+    info["train_images"] = int(len(labels["train"]))
+    if zeta in NOTES and args.epochs in (None, EPOCHS.get(zeta)):
+        info["note"] = NOTES[zeta]
     for p in ("validation", "test"):
         pred = conf[p].argmax(axis=1)
         info[f"{p}_accuracy"] = float((pred == labels[p]).mean() * 100)
@@ -82,7 +116,7 @@ def main(argv=None):
         pure = data.load(zeta, p, "image_pure").astype(bool)
         info[f"{p}_accuracy_pure"] = float((pred[pure] == labels[p][pure]).mean() * 100)
         info[f"{p}_images"] = int(len(pred))
-    info.pop("history", None)
+    info["epoch_seconds"] = [h["seconds"] for h in info.pop("history", [])]
     section = load_json(RESULTS, default={}).get("classifier", {})
     section[str(zeta)] = info
     update_results("classifier", section)
