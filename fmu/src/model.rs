@@ -21,14 +21,16 @@
 //! - a base model's `selected_model` number (2..=8): that model of the stack alone, for
 //!   comparing the base models in closed loop; Stage I still classifies and reports.
 //!
-//! The models (`resources/models/selection.json` and the ONNX files it names) are read,
-//! verified against their sha256 and optimised once, in `fmi2Instantiate`, and shared by
-//! every later reset, (re)initialisation and state restore of the instance. An FMU given no
-//! resources runs `least_squares` only.
+//! The models (`resources/models/selection.json` and the ONNX files it names) are read and
+//! verified against their sha256 once, in `fmi2Instantiate`; tract parses and optimises
+//! them once, at the first `fmi2ExitInitializationMode` that asks for a learned forecaster
+//! (so `least_squares` never pays for it). Both are shared by every later reset,
+//! (re)initialisation and state restore of the instance; no file is read after
+//! instantiation. An FMU given no resources runs `least_squares` only.
 
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
-use fdi_models::{ModelStack, StackForecaster};
+use fdi_models::{ModelFiles, ModelStack, StackForecaster};
 use fdi_pipeline::estimator::{
     model_index, Cusum, Evaluation, GateState, Mitigator, MitigatorConfig, MitigatorState, Mode, Sample,
 };
@@ -72,11 +74,30 @@ pub const MODELS_DIR: &str = "models";
 const LEAST_SQUARES: i32 = 0;
 const LEARNED_STACK: i32 = 1;
 
+/// The learned models of one instance.
+struct Models {
+    files: ModelFiles,
+    /// Built from `files` the first time a learned forecaster is initialised.
+    stack: OnceLock<Result<Arc<ModelStack>, String>>,
+}
+
+impl Models {
+    fn stack(&self) -> Result<Arc<ModelStack>, String> {
+        self.stack
+            .get_or_init(|| {
+                ModelStack::build(&self.files)
+                    .map(Arc::new)
+                    .map_err(|e| format!("Cannot build the learned models: {e}"))
+            })
+            .clone()
+    }
+}
+
 pub struct FdiMitigation {
     cfg: MitigatorConfig,
     forecaster: i32,
-    /// Loaded at instantiation; Err says why there is none.
-    stack: Result<Arc<ModelStack>, String>,
+    /// Read at instantiation; Err says why there are none.
+    models: Result<Arc<Models>, String>,
     sample_period: f64,
     /// Built at `fmi2ExitInitializationMode`, from the parameters.
     mitigator: Option<Mitigator>,
@@ -113,11 +134,11 @@ impl From<&Evaluation> for Outputs {
 }
 
 impl FdiMitigation {
-    fn with_stack(stack: Result<Arc<ModelStack>, String>) -> Self {
+    fn with_models(models: Result<Arc<Models>, String>) -> Self {
         FdiMitigation {
             cfg: MitigatorConfig::default(),
             forecaster: LEAST_SQUARES,
-            stack,
+            models,
             sample_period: 0.05,
             mitigator: None,
             y: 0.0,
@@ -153,13 +174,14 @@ impl FdiMitigation {
 
     /// A mitigator for the current parameters, with the learned stack when chosen.
     fn build_mitigator(&self) -> Result<Mitigator, String> {
-        let built = match (self.forecaster, &self.stack) {
+        let built = match (self.forecaster, &self.models) {
             (LEAST_SQUARES, _) => Mitigator::new(self.cfg),
-            (n, Ok(stack)) => {
+            (n, Ok(models)) => {
+                let stack = models.stack()?;
                 let f = if n == LEARNED_STACK {
-                    StackForecaster::new(Arc::clone(stack))
+                    StackForecaster::new(stack)
                 } else {
-                    StackForecaster::fixed(Arc::clone(stack), n)
+                    StackForecaster::fixed(stack, n)
                 };
                 Mitigator::with_forecaster(self.cfg, Box::new(f.map_err(|e| e.to_string())?))
             }
@@ -194,7 +216,7 @@ fn forecaster_kinds() -> Vec<(&'static str, i32, &'static str)> {
 }
 
 /// Reads the learned models from `resources/models/`; Err when the FMU has none.
-fn load_stack(resources: Option<&std::path::Path>) -> Result<Result<Arc<ModelStack>, String>, ModelError> {
+fn read_models(resources: Option<&std::path::Path>) -> Result<Result<Arc<Models>, String>, ModelError> {
     let Some(dir) = resources.map(|r| r.join(MODELS_DIR)) else {
         return Ok(Err("the importer gave no resource location".into()));
     };
@@ -206,9 +228,12 @@ fn load_stack(resources: Option<&std::path::Path>) -> Result<Result<Arc<ModelSta
         )));
     }
     // Present but unusable (a changed file, a bad config) fails the instantiation.
-    let stack =
-        ModelStack::load(&dir).map_err(|e| ModelError::Failed(format!("Cannot load the learned models: {e}.")))?;
-    Ok(Ok(Arc::new(stack)))
+    let files =
+        ModelFiles::read(&dir).map_err(|e| ModelError::Failed(format!("Cannot load the learned models: {e}.")))?;
+    Ok(Ok(Arc::new(Models {
+        files,
+        stack: OnceLock::new(),
+    })))
 }
 
 impl FmuModel for FdiMitigation {
@@ -264,12 +289,12 @@ impl FmuModel for FdiMitigation {
     }
 
     fn new(ctx: &InstantiateContext) -> Result<Self, ModelError> {
-        Ok(Self::with_stack(load_stack(ctx.resources.as_deref())?))
+        Ok(Self::with_models(read_models(ctx.resources.as_deref())?))
     }
 
     /// `fmi2Reset` keeps the models loaded at instantiation.
     fn renew(&self, _ctx: &InstantiateContext) -> Result<Self, ModelError> {
-        Ok(Self::with_stack(self.stack.clone()))
+        Ok(Self::with_models(self.models.clone()))
     }
 
     fn get_real(&self, r: u32) -> f64 {

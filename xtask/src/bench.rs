@@ -5,7 +5,8 @@
 //! inputs set before every step as a master would. The mean is over all steps; the worst
 //! single step matters too for a sampled-data block (DESIGN §4.7), so it is printed.
 //! The learned stack reads the committed `models/` as the FMU reads its `resources/models/`;
-//! its instantiation (loading, verifying and optimising the models) is timed too.
+//! its instantiation (reading and verifying the model files) and the first initialisation
+//! with the stack (tract's parsing and optimisation) are timed too.
 
 use std::time::Instant;
 
@@ -107,6 +108,18 @@ pub fn run() -> Result<(), String> {
     let load = time(loads, |_| {
         Instance::<FdiMitigation>::new(Logger::new(None, "bench", false), resources.clone()).unwrap();
     });
+    // The first fmi2ExitInitializationMode with the stack builds the tract plans.
+    let build_ms: Vec<f64> = (0..loads)
+        .map(|_| {
+            let mut m = Instance::<FdiMitigation>::new(Logger::new(None, "bench", false), resources.clone()).unwrap();
+            m.setup_experiment(None, 0.0, None).unwrap();
+            m.set_integer(&[vr::<FdiMitigation>("forecaster")], &[1]).unwrap();
+            m.enter_initialization_mode();
+            let t0 = Instant::now();
+            m.exit_initialization_mode().unwrap();
+            t0.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
     for (label, use_aux, stack) in [
         ("FdiMitigation, signal only (AR)", false, false),
         ("FdiMitigation, with aux_rate (ARX + drift test)", true, false),
@@ -141,9 +154,14 @@ pub fn run() -> Result<(), String> {
         println!("| {label} | {:.2} | {:.2} | {:.2} |", t.mean_us, t.p99_us, t.max_us);
     }
     println!(
-        "\nfmi2Instantiate of FdiMitigation with its models (read, sha256, tract optimisation), {loads} times: mean {:.1} ms, max {:.1} ms",
+        "\nfmi2Instantiate of FdiMitigation (model files read, sha256 checked), {loads} times: mean {:.1} ms, max {:.1} ms",
         load.mean_us / 1e3,
         load.max_us / 1e3
+    );
+    println!(
+        "first fmi2ExitInitializationMode with the learned stack (tract parses and optimises), {loads} times: mean {:.1} ms, max {:.1} ms",
+        build_ms.iter().sum::<f64>() / loads as f64,
+        build_ms.iter().fold(0.0f64, |a, &b| a.max(b))
     );
     Ok(())
 }

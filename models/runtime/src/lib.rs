@@ -26,4 +26,4 @@ pub use error::{ModelError, Result};
 pub use forecaster::Forecaster;
 pub use online::StackForecaster;
 pub use onnx::OnnxModel;
-pub use stack::ModelStack;
+pub use stack::{ModelFiles, ModelStack};

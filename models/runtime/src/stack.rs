@@ -1,12 +1,12 @@
 //! The whole stack as the FMU holds it: config read and checked, every file verified
-//! against its sha256, every model made runnable once.
+//! against its sha256 ([`ModelFiles`]), every model made runnable once ([`ModelStack`]).
 
 use std::path::{Path, PathBuf};
 
 use sha2::{Digest, Sha256};
 
 use crate::classifier::Classifier;
-use crate::config::{OnnxFile, SelectionConfig};
+use crate::config::{BaseModel, OnnxFile, SelectionConfig};
 use crate::error::{read, ModelError, Result};
 use crate::forecaster::Forecaster;
 
@@ -38,26 +38,59 @@ pub fn verified_bytes(dir: &Path, file: &OnnxFile) -> Result<Vec<u8>> {
     Ok(bytes)
 }
 
-impl ModelStack {
-    /// Loads `dir/selection.json` and the models it names (the FMU's `resources/`).
-    pub fn load(dir: &Path) -> Result<Self> {
+/// What the FMU reads at instantiation: the config and the bytes of every ONNX file the
+/// stack uses (the default classifier, the learned forecasters), each checked against its
+/// sha256. Making them runnable is [`ModelStack::build`].
+#[derive(Clone, Debug)]
+pub struct ModelFiles {
+    pub config: SelectionConfig,
+    classifier: Vec<u8>,
+    /// Per forecaster of the config, in its order; None for AR(p) and persistence.
+    forecasters: Vec<Option<Vec<u8>>>,
+}
+
+impl ModelFiles {
+    /// Reads `dir/selection.json` and the files it names for the stack (the FMU's
+    /// `resources/models/`).
+    pub fn read(dir: &Path) -> Result<Self> {
         let path: PathBuf = dir.join(CONFIG_FILE);
         let text = String::from_utf8(read(&path)?)
             .map_err(|_| ModelError::Config(format!("{} is not UTF-8", path.display())))?;
         let config = SelectionConfig::from_json(&text)?;
         let spec = config.classifier(&config.classifier).expect("validated");
-        let classifier = Classifier::new(spec, &verified_bytes(dir, &spec.onnx)?)?;
+        let classifier = verified_bytes(dir, &spec.onnx)?;
+        let forecasters = config
+            .forecasters
+            .iter()
+            .map(|f| match &f.model {
+                BaseModel::Onnx { onnx, .. } => verified_bytes(dir, onnx).map(Some),
+                _ => Ok(None),
+            })
+            .collect::<Result<_>>()?;
+        Ok(ModelFiles {
+            config,
+            classifier,
+            forecasters,
+        })
+    }
+}
+
+impl ModelStack {
+    /// Reads and builds the stack of `dir` ([`ModelFiles::read`], then [`ModelStack::build`]).
+    pub fn load(dir: &Path) -> Result<Self> {
+        Self::build(&ModelFiles::read(dir)?)
+    }
+
+    /// Parses, type-checks and optimises every model once.
+    pub fn build(files: &ModelFiles) -> Result<Self> {
+        let config = files.config.clone();
+        let spec = config.classifier(&config.classifier).expect("validated");
+        let classifier = Classifier::new(spec, &files.classifier)?;
         check_shapes(&spec.name, &spec.onnx, classifier.model())?;
         let mut forecasters = Vec::new();
-        for spec in &config.forecasters {
-            let onnx = match &spec.model {
-                crate::config::BaseModel::Onnx { onnx, .. } => Some(verified_bytes(dir, onnx)?),
-                _ => None,
-            };
+        for (spec, onnx) in config.forecasters.iter().zip(&files.forecasters) {
             let forecaster = Forecaster::new(spec, onnx.as_deref())?;
-            if let (Forecaster::Onnx { model, .. }, crate::config::BaseModel::Onnx { onnx, .. }) =
-                (&forecaster, &spec.model)
-            {
+            if let (Forecaster::Onnx { model, .. }, BaseModel::Onnx { onnx, .. }) = (&forecaster, &spec.model) {
                 check_shapes(&spec.name, onnx, model)?;
             }
             forecasters.push((spec.name.clone(), forecaster));
