@@ -117,3 +117,57 @@ fn the_choice_round_trips_and_bad_states_are_refused() {
         assert!(g.import_state(bad).is_err(), "{bad:?} accepted");
     }
 }
+
+/// The online stack, fed the switching test series sample by sample, reproduces the
+/// stacked RMSE that `python -m models.train select` reported from PyTorch's predictions
+/// (models/results.json): the FMU runs the selection the report describes.
+#[test]
+fn the_online_stack_reproduces_the_reported_stacked_rmse() {
+    use fdi_pipeline::stage1::benchmark_data::{generate, BenchmarkConfig};
+
+    let text = std::fs::read_to_string(models_dir().join("results.json")).unwrap();
+    let results: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let reported = &results["selection"]["evaluation"]["test"];
+    let stack = stack();
+    let selection: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(models_dir().join("selection.json")).unwrap()).unwrap();
+    assert_eq!(
+        selection["data"]["seed"].as_u64(),
+        Some(BenchmarkConfig::default().seed),
+        "the models were trained on the generator's default seed"
+    );
+    let series = generate(&BenchmarkConfig::default()).test.samples;
+    let mut f = StackForecaster::new(Arc::clone(&stack)).unwrap();
+    let k = f.window();
+    let mut h = History::with_capacity(f.history_needed());
+    let (mut sum, mut n, mut first) = (0.0, 0usize, None);
+    for (t, &y) in series.iter().enumerate() {
+        if t >= k && f.choice().level > 0 {
+            let e = f.predict(&window_of(&h, k)) - y;
+            sum += e * e;
+            n += 1;
+            first.get_or_insert(t);
+        }
+        h.push(Sample {
+            z: y,
+            u: 0.0,
+            measured: true,
+            raw: y,
+        });
+        f.observe(&h, t as u64 + 1);
+    }
+    assert_eq!(first, reported["first_target"].as_u64().map(|t| t as usize));
+    assert_eq!(n as u64, reported["windows"].as_u64().unwrap());
+    let rmse = (sum / n as f64).sqrt();
+    let expected = reported["stacked_rmse"].as_f64().unwrap();
+    // tract and PyTorch differ by ~1e-6 of a window's spread per prediction (parity test);
+    // over 1399 predictions the RMSEs agree to about 2e-9.
+    assert!(
+        (rmse - expected).abs() <= 1e-6 * expected,
+        "online stack RMSE {rmse}, reported {expected}"
+    );
+    eprintln!(
+        "online stack RMSE {rmse:.9}, reported {expected:.9}, relative difference {:.1e}",
+        (rmse - expected).abs() / expected
+    );
+}
