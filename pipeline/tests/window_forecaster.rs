@@ -2,17 +2,20 @@
 //! its predictions replace the AR's, σ̂ comes from its own residuals, it observes every
 //! committed sample, and its state travels with the mitigator's.
 
+use std::sync::{Arc, Mutex};
+
 use fdi_pipeline::estimator::{
     ArConfig, ConfigError, ForecastChoice, History, Mitigator, MitigatorConfig, WindowForecaster,
 };
 
 /// Linear extrapolation of the last two window samples plus a fixed `bias`, counting the
-/// samples it observed (its "choice" reports that count).
+/// samples it observed (its "choice" reports that count) and, when asked, keeping every
+/// window it was given.
 struct Extrapolate {
     k: usize,
     bias: f64,
     observed: u64,
-    last_window_len: usize,
+    windows: Option<Arc<Mutex<Vec<Vec<f64>>>>>,
 }
 
 impl Extrapolate {
@@ -21,7 +24,7 @@ impl Extrapolate {
             k,
             bias,
             observed: 0,
-            last_window_len: 0,
+            windows: None,
         }
     }
 }
@@ -36,7 +39,9 @@ impl WindowForecaster for Extrapolate {
     }
 
     fn predict(&mut self, w: &[f64]) -> f64 {
-        self.last_window_len = w.len();
+        if let Some(log) = &self.windows {
+            log.lock().unwrap().push(w.to_vec());
+        }
         let n = w.len();
         2.0 * w[n - 1] - w[n - 2] + self.bias
     }
@@ -119,14 +124,26 @@ fn sigma_is_the_forecasters_own_residual_spread() {
 
 #[test]
 fn windows_are_edge_padded_before_k_samples_exist() {
-    let mut f = Extrapolate::new(60, 0.0);
-    // Before the forecaster has the window, a prediction still reads k samples.
-    let w = [1.0; 60];
-    assert_eq!(f.predict(&w), 1.0);
-    let mut m = Mitigator::with_forecaster(cfg(), Box::new(Extrapolate::new(60, 0.0))).unwrap();
+    let log = Arc::new(Mutex::new(Vec::new()));
+    let f = Extrapolate {
+        windows: Some(Arc::clone(&log)),
+        ..Extrapolate::new(60, 0.0)
+    };
+    let mut m = Mitigator::with_forecaster(cfg(), Box::new(f)).unwrap();
     for k in 0..5 {
         let e = m.step(ramp(k), 0.0);
         assert_eq!(e.output, ramp(k));
+    }
+    // From the second sample on, each prediction reads k samples: the oldest one repeated
+    // in front of the k' that exist.
+    let windows = log.lock().unwrap();
+    assert_eq!(windows.len(), 4);
+    for (i, w) in windows.iter().enumerate() {
+        let have = i + 1;
+        assert_eq!(w.len(), 60);
+        assert!(w[..60 - have].iter().all(|&x| x == ramp(0)), "window {i}: {w:?}");
+        let tail: Vec<f64> = (0..have).map(ramp).collect();
+        assert_eq!(&w[60 - have..], &tail[..], "window {i}");
     }
 }
 

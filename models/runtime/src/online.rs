@@ -122,14 +122,19 @@ impl StackForecaster {
     fn classify(&mut self, history: &History) {
         let span = self.stage1.config().image_span();
         self.stage1.reset();
-        let mut image = None;
+        self.classified = None;
         for age in (0..span).rev() {
-            image = self.stage1.push(history.get(age).z).map(|input| input.image.clone());
+            // Only the last push completes an image; a classifier failure leaves the choice
+            // unclassified, so the fallback mean is used.
+            if let Some(input) = self.stage1.push(history.get(age).z) {
+                self.classified = self
+                    .stack
+                    .classifier
+                    .confidences(&input.image)
+                    .ok()
+                    .map(|c| predicted_level(&c));
+            }
         }
-        // A classifier failure leaves the choice unclassified: the fallback mean is used.
-        self.classified = image
-            .and_then(|image| self.stack.classifier.confidences(&image).ok())
-            .map(|c| predicted_level(&c));
     }
 }
 
