@@ -22,6 +22,9 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from cosim.scenario import N, Setup, attacked_robot, deviation, run  # noqa: E402
 
 RAMP = {"kind": 2, "t_start": 3.0, "t_stop": 10.0}
+# The paper's straight line has no maneuver during the attack, so a free run may last the
+# whole 7 s chirp; the default bound (max_mitigation = 2 s) is chosen from the campaign.
+LONG_FREE_RUN = {"max_mitigation": 10.0}
 # `forecaster` values of FdiMitigation (the numbers `selected_model` reports).
 FORECASTERS = {
     "least-squares AR(2) (default)": 0,
@@ -121,7 +124,7 @@ def main():
 
     print("Chirp attack (amplitude 4 m, 0.2 -> 2 Hz, 3 s to 10 s), sensor noise 0.02 m, 15 s.")
     print("Deviation of the attacked robot's true path from the no-attack run [m]:\n")
-    print(f"{'scenario':<10} {'run':<38} {'max':>8} {'rms':>8} {'alarm after':>12} {'clears after end':>17}")
+    print(f"{'scenario':<10} {'run':<44} {'max':>8} {'rms':>8} {'alarm after':>12} {'clears after end':>17}")
     rows = []
     for sc in (1, 2):
         clean = run(Setup(scenario=sc, attack=False, mitigation=False), args.dist)
@@ -129,10 +132,12 @@ def main():
             "no attack": clean,
             "attack, unmitigated": run(Setup(scenario=sc, attack=True, mitigation=False), args.dist),
             "attack, mitigated": run(Setup(scenario=sc, attack=True, mitigation=True), args.dist),
+            "attack, mitigated, free run up to 10 s": run(Setup(scenario=sc, attack=True, mitigation=True, mitigation_parameters=LONG_FREE_RUN), args.dist),
             "no attack, mitigation in the loop": run(Setup(scenario=sc, attack=False, mitigation=True), args.dist),
         }
         if sc == 1:
             runs["attack, mitigated, no odometry"] = run(Setup(scenario=1, attack=True, mitigation=True, use_aux=False), args.dist)
+            runs["attack, mitigated, no odometry, up to 10 s"] = run(Setup(scenario=1, attack=True, mitigation=True, use_aux=False, mitigation_parameters=LONG_FREE_RUN), args.dist)
         stack = {"forecaster": 1}
         runs["no attack, learned stack in the loop"] = run(Setup(scenario=sc, attack=False, use_aux=False, mitigation_parameters=stack), args.dist)
         name = "I" if sc == 1 else "II"
@@ -143,7 +148,7 @@ def main():
             clear = cleared_after(r) if attacked_mitigated else float("nan")
             alarm_s = f"{alarm:.2f} s" if np.isfinite(alarm) else "-"
             clear_s = f"{clear:.2f} s" if np.isfinite(clear) else "-"
-            print(f"{name:<10} {label:<38} {mx:8.3f} {rms:8.3f} {alarm_s:>12} {clear_s:>17}")
+            print(f"{name:<10} {label:<44} {mx:8.3f} {rms:8.3f} {alarm_s:>12} {clear_s:>17}")
             rows.append((name, label, mx, rms))
             write_csv(os.path.join(args.out, f"scenario{sc}_{label.replace(', ', '_').replace(' ', '-')}.csv"), r)
         plot_paths(os.path.join(args.out, f"scenario{sc}_paths.png"), sc, clean, runs["attack, unmitigated"], runs["attack, mitigated"])

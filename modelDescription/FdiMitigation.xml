@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table in Rust by `cargo xtask model-description`; do not edit. -->
-<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{adc41da0-eef2-7860-58f9-af17955dcce9}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{a75e3120-79e5-a122-e35b-5a7057bd3a6b}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FdiMitigation" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s"><BaseUnit s="1"/></Unit>
@@ -96,64 +96,94 @@
       <Integer start="20" min="0" max="10000"/>
     </ScalarVariable>
     <!-- 16 -->
+    <ScalarVariable name="max_mitigation" valueReference="16" description="Longest an alarm may last; after it the output follows degraded_policy and status reports 2 (degraded) until the measurement is consistent with itself again. 0 = unbounded (a free run may then extrapolate for ever)" causality="parameter" variability="fixed">
+      <Real start="2" unit="s" min="0"/>
+    </ScalarVariable>
+    <!-- 17 -->
+    <ScalarVariable name="max_dead_reckoning" valueReference="23" description="With use_aux_rate: longest an alarm may last (the forecast is dead reckoning from aux_rate, whose error grows only with the rate's own error); 0 = unbounded (default)" causality="parameter" variability="fixed">
+      <Real start="0" unit="s" min="0"/>
+    </ScalarVariable>
+    <!-- 18 -->
+    <ScalarVariable name="degraded_policy" valueReference="17" description="What the output does once an alarm outlasted max_mitigation: 0 = pass the measurement through (as without mitigation), 1 = hold the last output" causality="parameter" variability="fixed">
+      <Integer start="0" min="0" max="1"/>
+    </ScalarVariable>
+    <!-- 19 -->
+    <ScalarVariable name="rate_limit" valueReference="18" description="Signal only: the largest rate (per second) the plant can give the measured quantity; an increment beyond it cannot end an alarm. Default: the robots' speed bound wheel_radius*wheel_speed_max = 2 m/s. 0 = no bound" causality="parameter" variability="fixed">
+      <Real start="2" min="0"/>
+    </ScalarVariable>
+    <!-- 20 -->
+    <ScalarVariable name="trend_window" valueReference="19" description="Signal only: trusted samples whose straight-line slope a free run extrapolates" causality="parameter" variability="fixed">
+      <Integer start="20" min="2" max="100000"/>
+    </ScalarVariable>
+    <!-- 21 -->
+    <ScalarVariable name="level_shift" valueReference="22" description="Signal only, a jump after which the measurement moves as before: 0 = accept it after one sample (the end of an undetected ramp is taken at once, so nothing is made worse than without mitigation; a bias passes after its first sample), 1 = remove it until the measurement returns (biases removed; the end of an undetected ramp is held off too, which makes that run worse)" causality="parameter" variability="fixed">
+      <Integer start="0" min="0" max="1"/>
+    </ScalarVariable>
+    <!-- 22 -->
     <ScalarVariable name="warmup" valueReference="12" description="Samples before the detector may act" causality="parameter" variability="fixed">
       <Integer start="20" min="0" max="100000"/>
     </ScalarVariable>
-    <!-- 17 -->
+    <!-- 23 -->
     <ScalarVariable name="y_measured" valueReference="20" description="The measurement as received, possibly compromised; NaN or Inf is treated as an untrusted sample" causality="input" variability="discrete">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- 18 -->
+    <!-- 24 -->
     <ScalarVariable name="aux_rate" valueReference="21" description="Rate of the measured quantity from an independent source (per second), used when use_aux_rate" causality="input" variability="discrete">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- 19 -->
+    <!-- 25 -->
     <ScalarVariable name="y_corrected" valueReference="30" description="The corrected measurement: y_measured when trusted, the forecast when not; never NaN" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 20 -->
+    <!-- 26 -->
     <ScalarVariable name="attack_estimate" valueReference="31" description="The injected signal removed, y_measured - y_corrected (0 when trusted or for a non-finite input)" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 21 -->
+    <!-- 27 -->
     <ScalarVariable name="alarm" valueReference="32" description="True while the measurement is not trusted" causality="output" variability="discrete" initial="calculated">
       <Boolean/>
     </ScalarVariable>
-    <!-- 22 -->
+    <!-- 28 -->
     <ScalarVariable name="complexity_level" valueReference="33" description="Stage I complexity level 1..3 (learned_stack); 0 = not classified yet or least_squares" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- 23 -->
+    <!-- 29 -->
     <ScalarVariable name="confidence" valueReference="34" description="Top normalised confidence score of the Stage I classifier; 0 when not classified" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 24 -->
+    <!-- 30 -->
     <ScalarVariable name="selected_model" valueReference="35" description="Forecaster in use: 1 = least-squares AR(p)/ARX; learned_stack: 0 = mean of the fallback models (eq 3.13), 2 = GRU, 3 = LSTM, 4 = CNN-LSTM, 5 = ResNet-50-LSTM, 6 = Xception-LSTM, 7 = AR(p) fitted on the window, 8 = persistence" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- 25 -->
+    <!-- 31 -->
     <ScalarVariable name="residual_score" valueReference="36" description="Normalised residual (y_measured - forecast) / sigma of the current sample" causality="output" variability="discrete" initial="calculated">
       <Real/>
+    </ScalarVariable>
+    <!-- 32 -->
+    <ScalarVariable name="status" valueReference="37" description="0 = trusted (the measurement passes), 1 = mitigating (alarm: the output is the correction), 2 = degraded (the alarm outlasted max_mitigation: the output follows degraded_policy), 3 = warming up" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="19" dependencies="17 18"/>
-      <Unknown index="20" dependencies="17 18"/>
-      <Unknown index="21" dependencies="17 18"/>
-      <Unknown index="22" dependencies=""/>
-      <Unknown index="23" dependencies=""/>
-      <Unknown index="24" dependencies=""/>
-      <Unknown index="25" dependencies="17 18"/>
+      <Unknown index="25" dependencies="23 24"/>
+      <Unknown index="26" dependencies="23 24"/>
+      <Unknown index="27" dependencies="23 24"/>
+      <Unknown index="28" dependencies=""/>
+      <Unknown index="29" dependencies=""/>
+      <Unknown index="30" dependencies=""/>
+      <Unknown index="31" dependencies="23 24"/>
+      <Unknown index="32" dependencies="23 24"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="19"/>
-      <Unknown index="20"/>
-      <Unknown index="21"/>
-      <Unknown index="22"/>
-      <Unknown index="23"/>
-      <Unknown index="24"/>
       <Unknown index="25"/>
+      <Unknown index="26"/>
+      <Unknown index="27"/>
+      <Unknown index="28"/>
+      <Unknown index="29"/>
+      <Unknown index="30"/>
+      <Unknown index="31"/>
+      <Unknown index="32"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -49,6 +49,8 @@ class Setup:
     attack_parameters: dict = field(default_factory=dict)
     mitigation_parameters: dict = field(default_factory=dict)
     plant_parameters: dict = field(default_factory=dict)
+    # Another attacked link than the scenario's: (from, to, "x" or "y"), 1-based robots.
+    link: tuple = None
 
 
 def run(setup: Setup, dist: str) -> Run:
@@ -59,11 +61,12 @@ def run(setup: Setup, dist: str) -> Run:
         stop_time=setup.stop_time,
     )
     attack = mitigation = None
-    j, i, axis = SCENARIO_LINK[setup.scenario]
+    j, i, axis = setup.link or SCENARIO_LINK[setup.scenario]
     if setup.attack:
         attack = Fmu(os.path.join(dist, "AttackSource.fmu"), "attack", {"sample_period": setup.step, **setup.attack_parameters}, stop_time=setup.stop_time)
     if setup.mitigation:
-        params = {"sample_period": setup.step, "use_aux_rate": setup.use_aux and setup.scenario == 1, **setup.mitigation_parameters}
+        own_sensor = j == i if setup.link else setup.scenario == 1
+        params = {"sample_period": setup.step, "use_aux_rate": setup.use_aux and own_sensor, **setup.mitigation_parameters}
         mitigation = Fmu(os.path.join(dist, "FdiMitigation.fmu"), "mitigation", params, stop_time=setup.stop_time)
     try:
         fields = ["x", "y", "theta", "x_meas", "y_meas", "vx_odom", "vy_odom", "ref_x", "ref_y"]
@@ -74,7 +77,7 @@ def run(setup: Setup, dist: str) -> Run:
         time = np.arange(steps) * setup.step
         pose = np.zeros((steps, N, 3))
         reference = np.zeros((steps, N, 2))
-        rec = {k: np.zeros(steps) for k in ["y", "y_attacked", "y_corrected", "a", "attack_estimate", "alarm", "aux_rate", "residual_score", "complexity_level", "selected_model"]}
+        rec = {k: np.zeros(steps) for k in ["y", "y_attacked", "y_corrected", "a", "attack_estimate", "alarm", "aux_rate", "residual_score", "complexity_level", "selected_model", "status"]}
         for k in range(steps):
             t = k * setup.step
             out = np.array(plant.get_reals(out_vrs)).reshape(N, len(fields))
@@ -87,16 +90,17 @@ def run(setup: Setup, dist: str) -> Run:
             if attack is not None:
                 attack.set({"y": y})
                 y_att, a = attack.get("y_attacked"), attack.get("a")
-            y_cor, a_hat, alarm, score, level, model = y_att, 0.0, False, 0.0, 0, 0
+            y_cor, a_hat, alarm, score, level, model, status = y_att, 0.0, False, 0.0, 0, 0, 0
             aux = out[j - 1][5 if axis == "x" else 6]
             if mitigation is not None:
                 mitigation.set({"y_measured": y_att, "aux_rate": aux})
                 y_cor, a_hat, alarm = mitigation.get("y_corrected"), mitigation.get("attack_estimate"), mitigation.get("alarm")
                 score = mitigation.get("residual_score")
                 level, model = mitigation.get("complexity_level"), mitigation.get("selected_model")
+                status = mitigation.get("status")
             values[attacked_index] = y_cor
             plant.set_reals(link_vrs, values)
-            for key, val in zip(rec, [y, y_att, y_cor, a, a_hat, alarm, aux, score, level, model]):
+            for key, val in zip(rec, [y, y_att, y_cor, a, a_hat, alarm, aux, score, level, model, status]):
                 rec[key][k] = val
             for f in (plant, attack, mitigation):
                 if f is not None:

@@ -32,7 +32,8 @@ use std::sync::{Arc, OnceLock};
 
 use fdi_models::{ModelFiles, ModelStack, StackForecaster};
 use fdi_pipeline::estimator::{
-    model_index, Cusum, Evaluation, GateState, Mitigator, MitigatorConfig, MitigatorState, Mode, Sample,
+    model_index, Cusum, DegradedPolicy, Evaluation, GateState, LevelShift, Mitigator, MitigatorConfig, MitigatorState,
+    Mode, Sample,
 };
 use fmi_export::{
     DefaultExperiment, EnumerationType, Experiment, FmuModel, InstantiateContext, Log, ModelError, ModelInfo,
@@ -55,6 +56,12 @@ pub mod vr {
     pub const DRIFT_HORIZON: u32 = 13;
     pub const DRIFT_WINDOW: u32 = 14;
     pub const FORECASTER: u32 = 15;
+    pub const MAX_MITIGATION: u32 = 16;
+    pub const DEGRADED_POLICY: u32 = 17;
+    pub const RATE_LIMIT: u32 = 18;
+    pub const TREND_WINDOW: u32 = 19;
+    pub const LEVEL_SHIFT: u32 = 22;
+    pub const MAX_DEAD_RECKONING: u32 = 23;
     pub const Y_MEASURED: u32 = 20;
     pub const AUX_RATE: u32 = 21;
     pub const Y_CORRECTED: u32 = 30;
@@ -64,7 +71,11 @@ pub mod vr {
     pub const CONFIDENCE: u32 = 34;
     pub const SELECTED_MODEL: u32 = 35;
     pub const RESIDUAL_SCORE: u32 = 36;
+    pub const STATUS: u32 = 37;
 }
+
+/// Default `max_mitigation` [s], chosen from the campaign (README, "No harm").
+pub const DEFAULT_MAX_MITIGATION: f64 = 2.0;
 
 /// The folder of the learned models inside the FMU's `resources/`.
 pub const MODELS_DIR: &str = "models";
@@ -99,6 +110,10 @@ pub struct FdiMitigation {
     /// Read at instantiation; Err says why there are none.
     models: Result<Arc<Models>, String>,
     sample_period: f64,
+    /// Seconds an alarm may last before the degraded policy takes over (0 = unbounded),
+    /// signal only and with the rate.
+    max_mitigation: f64,
+    max_dead_reckoning: f64,
     /// Built at `fmi2ExitInitializationMode`, from the parameters.
     mitigator: Option<Mitigator>,
     y: f64,
@@ -120,6 +135,7 @@ struct Outputs {
     attack_estimate: f64,
     alarm: bool,
     score: f64,
+    status: i32,
 }
 
 impl From<&Evaluation> for Outputs {
@@ -129,6 +145,7 @@ impl From<&Evaluation> for Outputs {
             attack_estimate: e.attack_estimate,
             alarm: e.alarm,
             score: e.score,
+            status: e.status as i32,
         }
     }
 }
@@ -140,6 +157,8 @@ impl FdiMitigation {
             forecaster: LEAST_SQUARES,
             models,
             sample_period: 0.05,
+            max_mitigation: DEFAULT_MAX_MITIGATION,
+            max_dead_reckoning: 0.0,
             mitigator: None,
             y: 0.0,
             aux: 0.0,
@@ -162,6 +181,20 @@ impl FdiMitigation {
             if let Some(m) = self.mitigator.as_mut() {
                 self.current = Outputs::from(&m.evaluate(self.y, self.aux));
             }
+        }
+    }
+
+    fn level_shift_code(&self) -> i32 {
+        match self.cfg.level_shift {
+            LevelShift::Accept => 0,
+            LevelShift::Remove => 1,
+        }
+    }
+
+    fn policy_code(&self) -> i32 {
+        match self.cfg.degraded_policy {
+            DegradedPolicy::PassThrough => 0,
+            DegradedPolicy::Hold => 1,
         }
     }
 
@@ -188,6 +221,11 @@ impl FdiMitigation {
             (n, Err(why)) => return Err(format!("forecaster = {n} needs the learned models: {why}")),
         };
         built.map_err(|e| e.to_string())
+    }
+
+    /// A bound in seconds as samples (0 = unbounded).
+    fn samples_of(&self, seconds: f64) -> usize {
+        (seconds / self.sample_period).round().min(1e9) as usize
     }
 
     fn choice(&self) -> Option<fdi_pipeline::estimator::ForecastChoice> {
@@ -275,6 +313,12 @@ impl FmuModel for FdiMitigation {
             Variable::real_parameter("residual_floor", vr::RESIDUAL_FLOOR, d.gate.sigma_floor, "", "Lower bound of the residual standard deviation, in signal units"),
             Variable::real_parameter("drift_horizon", vr::DRIFT_HORIZON, d.gate.drift_horizon, "", "Samples in alarm after which the clearing band has widened by sqrt(2) (allows for the drift of a free-running forecast)"),
             Variable::integer_parameter("drift_window", vr::DRIFT_WINDOW, d.drift_window as i32, "Horizon in samples of the drift test (measurement against the forecast chained over this many samples); used only with use_aux_rate, 0 = off").integer_range(Some(0), Some(10_000)),
+            Variable::real_parameter("max_mitigation", vr::MAX_MITIGATION, DEFAULT_MAX_MITIGATION, "s", "Longest an alarm may last; after it the output follows degraded_policy and status reports 2 (degraded) until the measurement is consistent with itself again. 0 = unbounded (a free run may then extrapolate for ever)").real_range(Some(0.0), None),
+            Variable::real_parameter("max_dead_reckoning", vr::MAX_DEAD_RECKONING, 0.0, "s", "With use_aux_rate: longest an alarm may last (the forecast is dead reckoning from aux_rate, whose error grows only with the rate's own error); 0 = unbounded (default)").real_range(Some(0.0), None),
+            Variable::integer_parameter("degraded_policy", vr::DEGRADED_POLICY, 0, "What the output does once an alarm outlasted max_mitigation: 0 = pass the measurement through (as without mitigation), 1 = hold the last output").integer_range(Some(0), Some(1)),
+            Variable::real_parameter("rate_limit", vr::RATE_LIMIT, d.rate_limit, "", "Signal only: the largest rate (per second) the plant can give the measured quantity; an increment beyond it cannot end an alarm. Default: the robots' speed bound wheel_radius*wheel_speed_max = 2 m/s. 0 = no bound").real_range(Some(0.0), None),
+            Variable::integer_parameter("trend_window", vr::TREND_WINDOW, d.trend_window as i32, "Signal only: trusted samples whose straight-line slope a free run extrapolates").integer_range(Some(2), Some(100_000)),
+            Variable::integer_parameter("level_shift", vr::LEVEL_SHIFT, 0, "Signal only, a jump after which the measurement moves as before: 0 = accept it after one sample (the end of an undetected ramp is taken at once, so nothing is made worse than without mitigation; a bias passes after its first sample), 1 = remove it until the measurement returns (biases removed; the end of an undetected ramp is held off too, which makes that run worse)").integer_range(Some(0), Some(1)),
             Variable::integer_parameter("warmup", vr::WARMUP, d.warmup as i32, "Samples before the detector may act").integer_range(Some(0), Some(100_000)),
             Variable::real_input("y_measured", vr::Y_MEASURED, 0.0, "", "The measurement as received, possibly compromised; NaN or Inf is treated as an untrusted sample"),
             Variable::real_input("aux_rate", vr::AUX_RATE, 0.0, "", "Rate of the measured quantity from an independent source (per second), used when use_aux_rate"),
@@ -285,6 +329,7 @@ impl FmuModel for FdiMitigation {
             Variable::real_output("confidence", vr::CONFIDENCE, "", "Top normalised confidence score of the Stage I classifier; 0 when not classified"),
             Variable::integer_output("selected_model", vr::SELECTED_MODEL, "Forecaster in use: 1 = least-squares AR(p)/ARX; learned_stack: 0 = mean of the fallback models (eq 3.13), 2 = GRU, 3 = LSTM, 4 = CNN-LSTM, 5 = ResNet-50-LSTM, 6 = Xception-LSTM, 7 = AR(p) fitted on the window, 8 = persistence"),
             Variable::real_output("residual_score", vr::RESIDUAL_SCORE, "", "Normalised residual (y_measured - forecast) / sigma of the current sample").depends_on(signal),
+            Variable::integer_output("status", vr::STATUS, "0 = trusted (the measurement passes), 1 = mitigating (alarm: the output is the correction), 2 = degraded (the alarm outlasted max_mitigation: the output follows degraded_policy), 3 = warming up").depends_on(signal),
         ]
     }
 
@@ -301,6 +346,9 @@ impl FmuModel for FdiMitigation {
         let c = &self.cfg;
         match r {
             vr::SAMPLE_PERIOD => self.sample_period,
+            vr::MAX_MITIGATION => self.max_mitigation,
+            vr::MAX_DEAD_RECKONING => self.max_dead_reckoning,
+            vr::RATE_LIMIT => c.rate_limit,
             vr::CUSUM_DRIFT => c.gate.drift,
             vr::CUSUM_THRESHOLD => c.gate.threshold,
             vr::JUMP_THRESHOLD => c.gate.jump,
@@ -327,6 +375,27 @@ impl FmuModel for FdiMitigation {
         let c = &mut self.cfg;
         match r {
             vr::SAMPLE_PERIOD => self.sample_period = positive("sample_period")?,
+            vr::RATE_LIMIT => {
+                if !(x.is_finite() && x >= 0.0) {
+                    return Err(ModelError::invalid("rate_limit", x, "must be finite and >= 0"));
+                }
+                c.rate_limit = x
+            }
+            vr::MAX_MITIGATION | vr::MAX_DEAD_RECKONING => {
+                let name = if r == vr::MAX_MITIGATION {
+                    "max_mitigation"
+                } else {
+                    "max_dead_reckoning"
+                };
+                if !(x.is_finite() && x >= 0.0) {
+                    return Err(ModelError::invalid(name, x, "must be finite and >= 0"));
+                }
+                if r == vr::MAX_MITIGATION {
+                    self.max_mitigation = x
+                } else {
+                    self.max_dead_reckoning = x
+                }
+            }
             vr::CUSUM_DRIFT => c.gate.drift = positive("cusum_drift")?,
             vr::CUSUM_THRESHOLD => c.gate.threshold = positive("cusum_threshold")?,
             vr::JUMP_THRESHOLD => c.gate.jump = positive("jump_threshold")?,
@@ -355,6 +424,10 @@ impl FmuModel for FdiMitigation {
             vr::WARMUP => c.warmup as i32,
             vr::DRIFT_WINDOW => c.drift_window as i32,
             vr::FORECASTER => self.forecaster,
+            vr::DEGRADED_POLICY => self.policy_code(),
+            vr::TREND_WINDOW => c.trend_window as i32,
+            vr::LEVEL_SHIFT => self.level_shift_code(),
+            vr::STATUS => self.current.status,
             vr::COMPLEXITY_LEVEL => self.choice().map_or(0, |c| c.level),
             _ => self.choice().map_or(model_index::LEAST_SQUARES_AR, |c| c.model),
         }
@@ -370,6 +443,33 @@ impl FmuModel for FdiMitigation {
             vr::CLEAR_SAMPLES => c.gate.clear_samples = n,
             vr::DRIFT_WINDOW => c.drift_window = n,
             vr::FORECASTER => self.forecaster = x,
+            vr::TREND_WINDOW => c.trend_window = n,
+            vr::LEVEL_SHIFT => {
+                c.level_shift = match x {
+                    0 => LevelShift::Accept,
+                    1 => LevelShift::Remove,
+                    _ => {
+                        return Err(ModelError::invalid(
+                            "level_shift",
+                            x,
+                            "must be 0 (accept) or 1 (remove)",
+                        ))
+                    }
+                }
+            }
+            vr::DEGRADED_POLICY => {
+                c.degraded_policy = match x {
+                    0 => DegradedPolicy::PassThrough,
+                    1 => DegradedPolicy::Hold,
+                    _ => {
+                        return Err(ModelError::invalid(
+                            "degraded_policy",
+                            x,
+                            "must be 0 (pass through) or 1 (hold)",
+                        ))
+                    }
+                }
+            }
             _ => c.warmup = n,
         }
         Ok(())
@@ -390,6 +490,8 @@ impl FmuModel for FdiMitigation {
     fn exit_initialization_mode(&mut self, experiment: &Experiment) -> Result<(), ModelError> {
         // aux_rate is per second: one sample moves the signal by T_s times the rate.
         self.cfg.ar.rate_gain = self.sample_period;
+        self.cfg.max_alarm = self.samples_of(self.max_mitigation);
+        self.cfg.max_alarm_aux = self.samples_of(self.max_dead_reckoning);
         let m = self
             .build_mitigator()
             .map_err(|e| ModelError::Failed(format!("Invalid pipeline settings: {e}.")))?;
@@ -432,6 +534,12 @@ impl FmuModel for FdiMitigation {
     fn save(&self, w: &mut SnapshotWriter) {
         let c = &self.cfg;
         w.f64(self.sample_period);
+        w.f64(self.max_mitigation);
+        w.f64(self.max_dead_reckoning);
+        w.i32(self.policy_code());
+        w.f64(self.cfg.rate_limit);
+        w.usize(self.cfg.trend_window);
+        w.i32(self.level_shift_code());
         for n in [c.ar.order, c.ar.window, c.gate.clear_samples, c.warmup, c.drift_window] {
             w.usize(n);
         }
@@ -458,6 +566,7 @@ impl FmuModel for FdiMitigation {
             w.f64(x);
         }
         w.bool(o.alarm);
+        w.i32(o.status);
         w.bool(self.mitigator.is_some());
         if let Some(m) = &self.mitigator {
             let s = m.export_state();
@@ -473,6 +582,10 @@ impl FmuModel for FdiMitigation {
             w.bool(s.fitted);
             let g = s.gate;
             w.bool(g.alarm);
+            w.bool(g.evidence);
+            w.bool(g.degraded);
+            w.usize(g.free_len);
+            w.f64(g.slope);
             for x in [g.step.pos, g.step.neg, g.drift.pos, g.drift.neg] {
                 w.f64(x);
             }
@@ -484,6 +597,7 @@ impl FmuModel for FdiMitigation {
             w.u64(s.drift_count);
             w.f64(s.resid_var);
             w.u64(s.resid_count);
+            w.f64(s.slope_memory);
             w.bool(s.forecaster.is_some());
             w.f64s(s.forecaster.as_deref().unwrap_or(&[]));
         }
@@ -491,8 +605,25 @@ impl FmuModel for FdiMitigation {
 
     fn load(&mut self, r: &mut SnapshotReader<'_>) -> Result<(), ModelError> {
         self.sample_period = r.f64()?;
+        self.max_mitigation = r.f64()?;
+        self.max_dead_reckoning = r.f64()?;
+        let policy = r.i32()?;
+        self.cfg.rate_limit = r.f64()?;
+        self.cfg.trend_window = r.usize()?;
+        self.cfg.level_shift = if r.i32()? == 1 {
+            LevelShift::Remove
+        } else {
+            LevelShift::Accept
+        };
+        self.cfg.max_alarm = self.samples_of(self.max_mitigation);
+        self.cfg.max_alarm_aux = self.samples_of(self.max_dead_reckoning);
         let c = &mut self.cfg;
         c.ar.rate_gain = self.sample_period;
+        c.degraded_policy = if policy == 1 {
+            DegradedPolicy::Hold
+        } else {
+            DegradedPolicy::PassThrough
+        };
         c.ar.order = r.usize()?;
         c.ar.window = r.usize()?;
         c.gate.clear_samples = r.usize()?;
@@ -521,6 +652,7 @@ impl FmuModel for FdiMitigation {
             attack_estimate: r.f64()?,
             score: r.f64()?,
             alarm: r.bool()?,
+            status: r.i32()?,
         };
         self.mitigator = None;
         if r.bool()? {
@@ -538,10 +670,15 @@ impl FmuModel for FdiMitigation {
             let sigma = r.f64()?;
             let fitted = r.bool()?;
             let alarm = r.bool()?;
+            let (evidence, degraded, free_len, slope) = (r.bool()?, r.bool()?, r.usize()?, r.f64()?);
             let (g_pos, g_neg, d_pos, d_neg) = (r.f64()?, r.f64()?, r.f64()?, r.f64()?);
             let (run, alarm_len, clear_count, d_run) = (r.usize()?, r.usize()?, r.usize()?, r.usize()?);
             let gate = GateState {
                 alarm,
+                evidence,
+                degraded,
+                free_len,
+                slope,
                 step: Cusum {
                     pos: g_pos,
                     neg: g_neg,
@@ -558,6 +695,7 @@ impl FmuModel for FdiMitigation {
             let samples = r.u64()?;
             let (drift_var, drift_count) = (r.f64()?, r.u64()?);
             let (resid_var, resid_count) = (r.f64()?, r.u64()?);
+            let slope_memory = r.f64()?;
             let has_forecaster = r.bool()?;
             let forecaster_state = r.f64s()?;
             let mut m = self.build_mitigator().map_err(ModelError::BadState)?;
@@ -572,6 +710,7 @@ impl FmuModel for FdiMitigation {
                 drift_count,
                 resid_var,
                 resid_count,
+                slope_memory,
                 forecaster: has_forecaster.then_some(forecaster_state),
             })
             .map_err(|e| ModelError::BadState(e.to_string()))?;

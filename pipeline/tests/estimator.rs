@@ -1,7 +1,7 @@
 //! The online mitigator on synthetic signals: no drift without attack, detection, leak
 //! replacement, re-synchronisation, NaN handling, determinism and state round trips.
 
-use fdi_pipeline::estimator::{ArConfig, Mitigator, MitigatorConfig, Mode};
+use fdi_pipeline::estimator::{ArConfig, DegradedPolicy, LevelShift, Mitigator, MitigatorConfig, Mode, Status};
 
 /// A small seeded generator for test noise (SplitMix64 + Box–Muller).
 struct Noise(u64);
@@ -69,15 +69,25 @@ fn no_attack_no_alarm_and_output_is_the_measurement() {
     }
 }
 
+/// The defaults with the free run unbounded (the paper's 7 s chirp is mitigated whole).
+fn unbounded() -> MitigatorConfig {
+    MitigatorConfig {
+        max_alarm: 0,
+        ..MitigatorConfig::default()
+    }
+}
+
 #[test]
 fn chirp_is_removed_and_the_alarm_clears_after_it() {
-    let (out, alarm) = run(MitigatorConfig::default(), 300, 0.02, motion, chirp);
+    let (out, alarm) = run(unbounded(), 300, 0.02, motion, chirp);
     for k in 0..300 {
         let t = k as f64 * TS;
         if chirp(t).abs() > 0.3 {
             assert!(alarm[k], "attack sample {k} not flagged");
         }
-        if (3.0..10.0).contains(&t) {
+        // The jump's own sample passes (whether it starts an attack or ends an undetected
+        // drift is known one sample later), every later one is the free run.
+        if (3.1..10.0).contains(&t) {
             assert!((out[k] - motion(t)).abs() < 0.1, "t = {t}: {} vs {}", out[k], motion(t));
         }
     }
@@ -88,32 +98,162 @@ fn chirp_is_removed_and_the_alarm_clears_after_it() {
 
 #[test]
 fn noise_free_signal_resynchronises() {
-    let (out, alarm) = run(MitigatorConfig::default(), 300, 0.0, |t| 0.3 * t, chirp);
+    let (out, alarm) = run(unbounded(), 300, 0.0, |t| 0.3 * t, chirp);
     let cleared = (200..300).find(|&k| !alarm[k]).expect("alarm clears");
     assert!(cleared as f64 * TS < 11.0, "cleared at {}", cleared as f64 * TS);
     assert!((out[150] - 0.3 * 150.0 * TS).abs() < 1e-6);
 }
 
 #[test]
-fn bias_is_detected_within_two_samples_and_leaked_samples_are_replaced() {
-    // A small bias (4 σ of the increments) leaks for a few samples before the CUSUM fires.
-    let bias = |t: f64| if t >= 5.0 { 0.12 } else { 0.0 };
-    let (out, alarm) = run(MitigatorConfig::default(), 200, 0.02, motion, bias);
-    // 100 samples of bias: within the drift horizon the bias is not taken for drift.
-    let first = alarm.iter().position(|&a| a).unwrap();
-    assert!((100..=102).contains(&first), "alarm at sample {first}");
-    // Once raised, the output follows the motion, not the biased measurement.
-    for k in first + 1..200 {
+fn the_free_run_is_bounded_then_the_measurement_passes() {
+    let mut m = Mitigator::new(MitigatorConfig::default()).unwrap();
+    let mut noise = Noise(3);
+    let mut statuses = Vec::new();
+    for k in 0..300 {
         let t = k as f64 * TS;
+        let y = motion(t) + 0.02 * noise.gaussian() + chirp(t);
+        let e = m.step(y, 0.0);
+        statuses.push(e.status);
+        if e.status == Status::Degraded {
+            assert_eq!(e.output, y, "pass-through at sample {k}");
+        }
+    }
+    // The chirp starts at sample 60: 40 samples of mitigation (max_alarm), then degraded,
+    // then trusted again within a second of the chirp's end.
+    assert_eq!(statuses[61], Status::Mitigating);
+    assert_eq!(statuses[100], Status::Mitigating);
+    assert_eq!(statuses[101], Status::Degraded);
+    assert_eq!(statuses[199], Status::Degraded);
+    let trusted = (200..300)
+        .find(|&k| statuses[k] == Status::Trusted)
+        .expect("trusted again");
+    assert!(trusted < 220, "trusted again at sample {trusted}");
+}
+
+#[test]
+fn with_the_hold_policy_a_lost_signal_holds_its_last_value() {
+    let cfg = MitigatorConfig {
+        degraded_policy: DegradedPolicy::Hold,
+        ..MitigatorConfig::default()
+    };
+    let mut m = Mitigator::new(cfg).unwrap();
+    for k in 0..80 {
+        m.step(motion(k as f64 * TS), 0.0);
+    }
+    let mut last = 0.0;
+    for k in 0..2000 {
+        let e = m.step(f64::NAN, 0.0);
+        assert!(e.output.is_finite());
+        if k == 40 {
+            assert_eq!(e.status, Status::Degraded);
+            last = e.output;
+        }
+        if k > 40 {
+            assert_eq!(e.output, last, "sample {k}");
+        }
+    }
+    // 40 samples of free run at the motion's rate (the last at sample 119), then held.
+    assert!(
+        (last - motion(119.0 * TS)).abs() < 0.01,
+        "{last} vs {}",
+        motion(119.0 * TS)
+    );
+}
+
+#[test]
+fn a_stop_raises_no_alarm() {
+    // Moving at 0.48 m/s, then standing from t = 5 s: the plant's own maneuver.
+    let truth = |t: f64| if t < 5.0 { motion(t) } else { motion(5.0) };
+    let (out, alarm) = run(MitigatorConfig::default(), 2000, 0.02, truth, |_| 0.0);
+    assert!(
+        !alarm.iter().any(|&a| a),
+        "alarm at sample {:?}",
+        alarm.iter().position(|&a| a)
+    );
+    assert!((out[1999] - motion(5.0)).abs() < 0.1);
+}
+
+/// The signal: a sum of two sinusoids, noise-free (an AR(2) on increments predicts
+/// it nearly exactly).
+fn two_sines(k: usize) -> f64 {
+    let k = k as f64;
+    10.0 + 2.0 * (0.05 * k).sin() + 0.01 * (1.7 * k).sin()
+}
+
+#[test]
+fn one_lost_sample_is_flagged_alone() {
+    let mut m = Mitigator::new(MitigatorConfig::default()).unwrap();
+    for k in 0..2300 {
+        let y = if k == 300 { f64::NAN } else { two_sines(k) };
+        let e = m.step(y, 0.0);
+        assert_eq!(e.alarm, k == 300, "sample {k}");
+        if k != 300 {
+            assert_eq!(e.output, y, "sample {k}");
+        } else {
+            // The straight line of the trend window misses the sinusoid's curvature a little.
+            assert!(
+                (e.output - two_sines(k)).abs() < 0.05,
+                "{} vs {}",
+                e.output,
+                two_sines(k)
+            );
+        }
+    }
+}
+
+#[test]
+fn a_held_bias_is_flagged_at_both_ends_and_taken_as_a_level_shift() {
+    let mut m = Mitigator::new(MitigatorConfig::default()).unwrap();
+    for k in 0..2300 {
+        let bias = if (300..340).contains(&k) { 3.0 } else { 0.0 };
+        let y = two_sines(k) + bias;
+        let e = m.step(y, 0.0);
+        // The jump is flagged (and, one sample later, accepted as a level shift) at both
+        // ends; every other sample passes.
+        assert_eq!(e.alarm, k == 300 || k == 340, "sample {k}");
+        assert_eq!(e.output, y, "sample {k}");
+    }
+}
+
+#[test]
+fn removing_level_shifts_keeps_a_bias_out() {
+    let cfg = MitigatorConfig {
+        level_shift: LevelShift::Remove,
+        ..unbounded()
+    };
+    let bias = |t: f64| if t >= 5.0 { 0.3 } else { 0.0 };
+    let (out, alarm) = run(cfg, 300, 0.02, motion, bias);
+    assert_eq!(alarm.iter().position(|&a| a), Some(100));
+    for k in 101..300 {
+        let t = k as f64 * TS;
+        assert!(alarm[k], "sample {k}");
+        // Carried along the noisy increments, the offset wanders a little.
         assert!(
-            (out[k] - motion(t)).abs() < 0.08,
+            (out[k] - motion(t)).abs() < 0.15,
             "sample {k}: {} vs {}",
             out[k],
             motion(t)
         );
     }
-    // A persistent bias is not mistaken for the end of the attack.
-    assert!(alarm[first..].iter().all(|&a| a));
+}
+
+#[test]
+fn accepting_level_shifts_lets_a_bias_pass_after_its_first_sample() {
+    let bias = |t: f64| if t >= 5.0 { 0.3 } else { 0.0 };
+    let (out, alarm) = run(MitigatorConfig::default(), 300, 0.02, motion, bias);
+    assert_eq!(alarm.iter().position(|&a| a), Some(100));
+    assert!(!alarm[101..].iter().any(|&a| a));
+    assert!((out[200] - (motion(200.0 * TS) + 0.3)).abs() < 0.08);
+}
+
+#[test]
+fn a_small_bias_against_the_motion_is_taken_for_a_stop() {
+    // Signal only, a shift of 4 σ back along the path lies between "moving on" and
+    // "standing": it is not detected, and it passes through as it would unmitigated.
+    let bias = |t: f64| if t >= 5.0 { 0.12 } else { 0.0 };
+    let (out, alarm) = run(MitigatorConfig::default(), 200, 0.02, motion, bias);
+    assert!(!alarm.iter().any(|&a| a));
+    assert!((out[150] - (motion(150.0 * TS) + 0.12)).abs() < 0.1);
 }
 
 #[test]

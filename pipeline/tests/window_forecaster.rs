@@ -5,7 +5,7 @@
 use std::sync::{Arc, Mutex};
 
 use fdi_pipeline::estimator::{
-    ArConfig, ConfigError, ForecastChoice, History, Mitigator, MitigatorConfig, WindowForecaster,
+    ArConfig, ConfigError, ForecastChoice, History, LevelShift, Mitigator, MitigatorConfig, WindowForecaster,
 };
 
 /// Linear extrapolation of the last two window samples plus a fixed `bias`, counting the
@@ -89,7 +89,13 @@ fn cfg() -> MitigatorConfig {
 
 #[test]
 fn the_plugged_forecaster_predicts_and_carries_a_bias_attack_through() {
-    let mut m = Mitigator::with_forecaster(cfg(), Box::new(Extrapolate::new(60, 0.0))).unwrap();
+    // Level shifts removed and the free run unbounded: the bias stays flagged throughout.
+    let cfg = MitigatorConfig {
+        level_shift: LevelShift::Remove,
+        max_alarm: 0,
+        ..cfg()
+    };
+    let mut m = Mitigator::with_forecaster(cfg, Box::new(Extrapolate::new(60, 0.0))).unwrap();
     for k in 0..100 {
         let e = m.step(ramp(k) + wiggle(k), 0.0);
         assert!(!e.alarm, "false alarm at sample {k}");

@@ -10,8 +10,9 @@
 //! Each robot tracks a reference point `r` with a local controller: the desired velocity
 //! `ṙ + k_p·(r − p̂)` from its own measured position `p̂ = link[i,i]`, driven at the
 //! desired heading with gain `k_θ`.
-//! - The leader's `r` is a point moving from `start` towards `destination` at
-//!   `ref_speed` (paper Fig. 6), stopping there.
+//! - The leader's `r` follows the route chosen by `route` (below); the default, route 0,
+//!   is the paper's: a point moving from `start` towards `destination` at `ref_speed`
+//!   (paper Fig. 6), stopping there.
 //! - Followers run the distributed consensus of eqs 4.12–4.13 in offset form with a gain
 //!   and an integral term, `d_i = Σ_j α_ij[(y^{[j,i]} − b_j) − (y^{[i,i]} − b_i)]`,
 //!   `w_i += k_I·Ts·d_i`, `ψ_i = Ts·(k·d_i + w_i)`, `r_i += ψ_i`. The literal update
@@ -24,6 +25,50 @@
 //! held between samples. Outputs depend only on the state (no direct feedthrough). The
 //! heading used by the controllers is the true one (a compass or IMU is assumed
 //! trustworthy; only position links are attacked).
+//!
+//! # Routes of the leader's reference
+//!
+//! `route` picks the path of the leader's reference point. Route 0 is a pure function of
+//! time; routes 1–5 are polylines of waypoints (waypoint 0 is the start) run by a small
+//! state machine advanced once per control sample (leg, distance along the leg, speed,
+//! dwell time left), which is part of the FMU state. On routes 1–5 the reference speed is
+//! limited by `route_accel` (a, default 0.5 m/s²): it starts from rest, changes by at most
+//! `a·Ts` per sample, never exceeds the speed of the leg it is on, and brakes so that it
+//! comes to rest exactly (within one sample) at every waypoint with a dwell and at the
+//! last one (`v ≤ √(2·a·d)`, d the path distance to the next stop, in its exact
+//! discrete-time form). At a waypoint without dwell the direction turns instantly and the
+//! speed carries over: it slows down before the waypoint when the next leg is slower and
+//! speeds up after it when the next leg is faster. During a dwell the reference stands
+//! still and its rate is 0. The controller's feedforward `ṙ` (rate of the leader's
+//! reference) is the reference velocity, speed × leg direction. The robots start heading
+//! along the first leg.
+//!
+//! Presets 1–4, waypoints relative to `(start_x, start_y)` in m, each with the speed of the
+//! leg arriving at it and the dwell there (durations with the default `route_accel` and
+//! `sample_period`, until the reference stops at the last waypoint):
+//! - 0 `straight`: `start` → `destination` at `ref_speed`, full speed from t = 0 (the
+//!   paper; ignores `route_accel`). 75 s with the defaults.
+//! - 1 `stop_and_dwell`: (−12, 0) dwell 8 s, (−12, −10) dwell 6 s, (−26, −10) dwell
+//!   10 s, (−26, −19); 0.7 m/s on every leg. About 94 s.
+//! - 2 `turns`: (−12, 0), (−12, −10), (−19, −17), (−25, −11), (−35, −11) at 0.7 m/s, no
+//!   dwell: turns of 90° left, 45° right, 90° right, 45° left, taken at speed. About 73 s.
+//! - 3 `speed_changes`: straight along −X through (−6, 0), (−20, 0), (−44, 0), (−52, 0),
+//!   legs at 0.3, 0.7, 1.2, 0.5 m/s, no dwell. About 78 s.
+//! - 4 `patrol`: 7 laps of the 20 m × 12 m rectangle (−20, 0), (−20, −12) at 1 m/s,
+//!   (0, −12) at 0.5 m/s, (0, 0) at 1 m/s with a 5 s dwell at the end of each lap but the
+//!   last, where it stops. About 635 s.
+//! - 5 `custom`: `waypoint[1..=waypoint_count]` (`waypoint[k].x`, `.y` absolute in m,
+//!   `.speed` of the leg arriving at k in m/s, `.dwell` at k in s; the dwell of the last
+//!   one is ignored). The defaults, one waypoint at the default destination at 0.7 m/s,
+//!   give the paper's straight path with a ramped start and stop.
+//!
+//! # Physical limits (what an estimator may rely on)
+//!
+//! The robots' linear speed is at most `wheel_radius·wheel_speed_max` (2 m/s with the
+//! defaults): the wheel commands are limited to `wheel_speed_max`. The robots themselves
+//! have no acceleration limit: the local controller may change the velocity completely
+//! within one sample. Only the leader's reference is acceleration-limited, and only on
+//! routes 1–5. The formation keeps its orientation (the offsets `b` are in world axes).
 
 use std::f64::consts::PI;
 
@@ -58,11 +103,19 @@ mod vr {
     pub const SEED: u32 = 15;
     /// `formation[i].bx` = FORMATION_BASE + 2(i−1), `.by` one more.
     pub const FORMATION_BASE: u32 = 16;
+    pub const ROUTE: u32 = 30;
+    pub const ROUTE_ACCEL: u32 = 31;
+    pub const WAYPOINT_COUNT: u32 = 32;
+    /// `waypoint[k].<field>` = WAYPOINT_BASE + 4(k−1) + field (x, y, speed, dwell).
+    pub const WAYPOINT_BASE: u32 = 40;
     /// `robot[i].<field>` = OUTPUT_BASE + 10(i−1) + field index.
     pub const OUTPUT_BASE: u32 = 100;
     /// `link[j,i].x` = LINK_BASE + 100 j + 10 i, `.y` one more.
     pub const LINK_BASE: u32 = 1000;
 }
+
+/// Description of the `route` parameter (the presets in short; the module doc has them all).
+const ROUTE_DESCRIPTION: &str = "Route of the leader's reference; waypoints (dx, dy) in m relative to start_x/start_y, routes 1-5 ramp the speed with route_accel and stop at the end. 0 straight: start to destination at ref_speed from t = 0 (the paper). 1 stop_and_dwell: (-12,0) dwell 8 s, (-12,-10) dwell 6 s, (-26,-10) dwell 10 s, (-26,-19), 0.7 m/s, about 94 s. 2 turns: (-12,0), (-12,-10), (-19,-17), (-25,-11), (-35,-11) at 0.7 m/s, no dwell (90 deg left, 45 right, 90 right, 45 left), about 73 s. 3 speed_changes: straight to (-6,0), (-20,0), (-44,0), (-52,0) at 0.3, 0.7, 1.2, 0.5 m/s, about 78 s. 4 patrol: 7 laps of the 20 m x 12 m rectangle (-20,0), (-20,-12) at 1 m/s, (0,-12) at 0.5 m/s, (0,0) at 1 m/s, 5 s dwell per lap, about 635 s. 5 custom: waypoint[1..waypoint_count] (absolute).";
 
 const OUTPUT_FIELDS: [(&str, &str, &str); 9] = [
     ("x", "m", "true position along X"),
@@ -79,6 +132,264 @@ const OUTPUT_FIELDS: [(&str, &str, &str); 9] = [
     ("ref_x", "m", "reference point of the local controller, X"),
     ("ref_y", "m", "reference point of the local controller, Y"),
 ];
+
+/// Names of the `route` presets, indexed by its value.
+pub const ROUTE_NAMES: [&str; 6] = [
+    "straight",
+    "stop_and_dwell",
+    "turns",
+    "speed_changes",
+    "patrol",
+    "custom",
+];
+/// The custom route (5) has up to this many waypoints after the start.
+pub const CUSTOM_WAYPOINTS: usize = 8;
+
+const WAYPOINT_FIELDS: [(&str, &str, &str); 4] = [
+    ("x", "m", "position along X (absolute)"),
+    ("y", "m", "position along Y (absolute)"),
+    ("speed", "m/s", "speed of the leg arriving at it"),
+    (
+        "dwell",
+        "s",
+        "time the reference stands still at it (ignored at the last waypoint)",
+    ),
+];
+
+/// Preset waypoints `[dx, dy, speed, dwell]` relative to the start (see the module doc).
+const STOP_AND_DWELL: [[f64; 4]; 4] = [
+    [-12.0, 0.0, 0.7, 8.0],
+    [-12.0, -10.0, 0.7, 6.0],
+    [-26.0, -10.0, 0.7, 10.0],
+    [-26.0, -19.0, 0.7, 0.0],
+];
+const TURNS: [[f64; 4]; 5] = [
+    [-12.0, 0.0, 0.7, 0.0],
+    [-12.0, -10.0, 0.7, 0.0],
+    [-19.0, -17.0, 0.7, 0.0],
+    [-25.0, -11.0, 0.7, 0.0],
+    [-35.0, -11.0, 0.7, 0.0],
+];
+const SPEED_CHANGES: [[f64; 4]; 4] = [
+    [-6.0, 0.0, 0.3, 0.0],
+    [-20.0, 0.0, 0.7, 0.0],
+    [-44.0, 0.0, 1.2, 0.0],
+    [-52.0, 0.0, 0.5, 0.0],
+];
+const PATROL_LAP: [[f64; 4]; 4] = [
+    [-20.0, 0.0, 1.0, 0.0],
+    [-20.0, -12.0, 1.0, 0.0],
+    [0.0, -12.0, 0.5, 0.0],
+    [0.0, 0.0, 1.0, 5.0],
+];
+const PATROL_LAPS: usize = 7;
+const MAX_WAYPOINTS: usize = 1 + PATROL_LAPS * PATROL_LAP.len();
+const _: () = assert!(MAX_WAYPOINTS > CUSTOM_WAYPOINTS);
+
+/// One waypoint of the leader's route (absolute position).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Waypoint {
+    pub position: [f64; 2],
+    /// Speed of the leg arriving here (m/s; unused for waypoint 0).
+    pub speed: f64,
+    /// Time the reference stands still here (s; ignored at the last waypoint).
+    pub dwell: f64,
+}
+
+/// The leader's reference at the current time, as the next control sample uses it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LeaderReference {
+    pub position: [f64; 2],
+    /// Its rate, the controller's feedforward: speed × leg direction, 0 while dwelling.
+    pub velocity: [f64; 2],
+    /// The leg it is on: from waypoint `leg` to `leg + 1` of [`RobotFormation::route`].
+    pub leg: usize,
+}
+
+/// The polyline of a route, with its leg lengths and directions (fixed size: no allocation).
+#[derive(Clone, Debug, PartialEq)]
+struct Route {
+    wp: [Waypoint; MAX_WAYPOINTS],
+    /// Waypoints including the start (≥ 2); legs = n − 1.
+    n: usize,
+    len: [f64; MAX_WAYPOINTS],
+    dir: [[f64; 2]; MAX_WAYPOINTS],
+}
+
+/// Where the reference is on a route (routes 1–5).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct RouteState {
+    /// Current leg, from waypoint `leg` to `leg + 1`.
+    leg: usize,
+    /// Distance along it.
+    s: f64,
+    /// Speed for the coming sample.
+    v: f64,
+    /// Dwell time left at waypoint `leg + 1` (then `s` is the leg length and `v` = 0).
+    dwell: f64,
+}
+
+/// Distance (m) under which the reference counts as at a waypoint.
+const AT_WAYPOINT: f64 = 1e-9;
+
+impl Route {
+    fn of(p: &Params) -> Route {
+        let mut wp = [Waypoint::default(); MAX_WAYPOINTS];
+        wp[0].position = p.start;
+        let mut n = 1;
+        let mut push = |x: f64, y: f64, speed: f64, dwell: f64| {
+            wp[n] = Waypoint {
+                position: [x, y],
+                speed,
+                dwell,
+            };
+            n += 1;
+        };
+        let relative = |table: &[[f64; 4]], push: &mut dyn FnMut(f64, f64, f64, f64)| {
+            for w in table {
+                push(p.start[0] + w[0], p.start[1] + w[1], w[2], w[3]);
+            }
+        };
+        match p.route {
+            1 => relative(&STOP_AND_DWELL, &mut push),
+            2 => relative(&TURNS, &mut push),
+            3 => relative(&SPEED_CHANGES, &mut push),
+            4 => {
+                for _ in 0..PATROL_LAPS {
+                    relative(&PATROL_LAP, &mut push);
+                }
+            }
+            5 => {
+                for w in &p.waypoints[..p.waypoint_count.clamp(1, CUSTOM_WAYPOINTS as i32) as usize] {
+                    push(w[0], w[1], w[2], w[3]);
+                }
+            }
+            _ => push(p.destination[0], p.destination[1], p.ref_speed, 0.0),
+        }
+        let mut route = Route {
+            wp,
+            n,
+            len: [0.0; MAX_WAYPOINTS],
+            dir: [[0.0; 2]; MAX_WAYPOINTS],
+        };
+        for i in 0..n - 1 {
+            let d = [
+                wp[i + 1].position[0] - wp[i].position[0],
+                wp[i + 1].position[1] - wp[i].position[1],
+            ];
+            let len = d[0].hypot(d[1]);
+            route.len[i] = len;
+            if len > 0.0 {
+                route.dir[i] = [d[0] / len, d[1] / len];
+            }
+        }
+        route
+    }
+
+    fn waypoints(&self) -> &[Waypoint] {
+        &self.wp[..self.n]
+    }
+
+    /// Heading of the first leg that has a length.
+    fn initial_heading(&self) -> f64 {
+        (0..self.n - 1).find(|&i| self.len[i] > 0.0).map_or(0.0, |i| {
+            let (a, b) = (self.wp[i].position, self.wp[i + 1].position);
+            (b[1] - a[1]).atan2(b[0] - a[0])
+        })
+    }
+
+    /// Whether the reference comes to rest at waypoint `j`.
+    fn stops_at(&self, j: usize) -> bool {
+        j == self.n - 1 || self.wp[j].dwell > 0.0
+    }
+
+    fn position(&self, st: &RouteState) -> [f64; 2] {
+        let (a, u) = (self.wp[st.leg].position, self.dir[st.leg]);
+        [a[0] + st.s * u[0], a[1] + st.s * u[1]]
+    }
+
+    fn velocity(&self, st: &RouteState) -> [f64; 2] {
+        let u = self.dir[st.leg];
+        [st.v * u[0], st.v * u[1]]
+    }
+
+    /// The highest speed for the coming sample: the leg's speed, and for every waypoint up
+    /// to the next stop, the speed from which braking at `delta` per sample gets down to the
+    /// next leg's speed (0 at a stop) by the time the reference gets there.
+    fn speed_limit(&self, st: &RouteState, delta: f64, ts: f64) -> f64 {
+        let mut limit = self.wp[st.leg + 1].speed;
+        let mut d = self.len[st.leg] - st.s;
+        for j in st.leg + 1..self.n {
+            if self.stops_at(j) {
+                return limit.min(braking_speed(d, 0.0, delta, ts));
+            }
+            limit = limit.min(braking_speed(d, self.wp[j + 1].speed, delta, ts));
+            d += self.len[j];
+        }
+        limit
+    }
+
+    /// One control sample: count a dwell down, or move by `v·Ts` along the path (through
+    /// waypoints without dwell, and past legs of zero length) and stop at a stop; then pick
+    /// the next speed.
+    fn advance(&self, st: &mut RouteState, accel: f64, ts: f64) {
+        let mut rest = st.v * ts;
+        if st.dwell > 0.0 {
+            st.dwell -= ts;
+            if st.dwell > 1e-9 * ts {
+                return;
+            }
+            st.dwell = 0.0;
+            st.leg += 1;
+            st.s = 0.0;
+            rest = 0.0;
+        }
+        loop {
+            let len = self.len[st.leg];
+            if st.s + rest < len - AT_WAYPOINT {
+                st.s += rest;
+                break;
+            }
+            rest = (rest - (len - st.s)).max(0.0);
+            let j = st.leg + 1;
+            if self.stops_at(j) {
+                st.s = len;
+                st.v = 0.0;
+                if j < self.n - 1 {
+                    st.dwell = self.wp[j].dwell;
+                }
+                return;
+            }
+            st.leg = j;
+            st.s = 0.0;
+        }
+        let delta = accel * ts;
+        st.v = self.speed_limit(st, delta, ts).min(st.v + delta);
+    }
+}
+
+/// The highest speed `v` such that moving `v·ts` now and slowing down by `delta` per sample
+/// afterwards has the speed at `c` or below before the distance `d` is covered: with `m`
+/// samples above `c` (speeds v, v − δ, …, v − (m−1)δ) the distance is
+/// `ts·(m·v − δ·m(m−1)/2) ≤ d`. With `c` = 0 the reference lands exactly on the stop, and
+/// following the bound from one sample to the next never asks for more than `delta`.
+fn braking_speed(d: f64, c: f64, delta: f64, ts: f64) -> f64 {
+    let q = d.max(0.0) / ts;
+    // Piece m (v in (c + (m−1)δ, c + mδ]) is reachable when m·c + δ·m(m−1)/2 ≤ q.
+    let reachable = |m: f64| m * c + delta * m * (m - 1.0) / 2.0 <= q;
+    let b = c - delta / 2.0;
+    let mut m = ((-b + (b * b + 2.0 * delta * q).sqrt()) / delta).floor().max(0.0);
+    while m > 0.0 && !reachable(m) {
+        m -= 1.0;
+    }
+    while reachable(m + 1.0) {
+        m += 1.0;
+    }
+    if m == 0.0 {
+        return c;
+    }
+    (c + m * delta).min((q + delta * m * (m - 1.0) / 2.0) / m)
+}
 
 /// The links that exist: every edge of `A` (j → i) and each robot's own sensor link (i → i).
 pub fn links() -> Vec<(usize, usize)> {
@@ -121,6 +432,11 @@ struct Params {
     noise_std: f64,
     seed: i32,
     formation: [[f64; 2]; N],
+    route: i32,
+    route_accel: f64,
+    waypoint_count: i32,
+    /// Custom waypoints `[x, y, speed, dwell]`.
+    waypoints: [[f64; 4]; CUSTOM_WAYPOINTS],
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -144,11 +460,18 @@ pub struct RobotFormation {
     /// Samples processed so far; the state is at time `t0 + k·Ts`.
     k: u64,
     t0: f64,
+    /// The leader's route, built from the parameters (routes 1–5 run it).
+    route: Route,
+    route_state: RouteState,
 }
 
 impl RobotFormation {
-    fn initial_robots(p: &Params) -> [Robot; N] {
-        let heading = (p.destination[1] - p.start[1]).atan2(p.destination[0] - p.start[0]);
+    fn initial_robots(p: &Params, route: &Route) -> [Robot; N] {
+        let heading = if p.route == 0 {
+            (p.destination[1] - p.start[1]).atan2(p.destination[0] - p.start[0])
+        } else {
+            route.initial_heading()
+        };
         std::array::from_fn(|i| {
             let x = p.start[0] + p.formation[i][0];
             let y = p.start[1] + p.formation[i][1];
@@ -162,7 +485,37 @@ impl RobotFormation {
         })
     }
 
-    /// The leader's reference point and its rate at time `t` after the start.
+    /// Parameters changed: the route and the initial poses follow until the run starts.
+    fn rebuild(&mut self) {
+        self.route = Route::of(&self.p);
+        self.robots = Self::initial_robots(&self.p, &self.route);
+    }
+
+    /// The route of the leader's reference (for route 0: start and destination).
+    pub fn route(&self) -> &[Waypoint] {
+        self.route.waypoints()
+    }
+
+    /// The leader's reference point, its rate and its leg at the current time `t0 + k·Ts`,
+    /// as the next control sample uses them.
+    pub fn leader_reference_now(&self) -> LeaderReference {
+        if self.p.route == 0 {
+            let (position, velocity) = self.leader_reference(self.k as f64 * self.p.sample_period);
+            LeaderReference {
+                position,
+                velocity,
+                leg: 0,
+            }
+        } else {
+            LeaderReference {
+                position: self.route.position(&self.route_state),
+                velocity: self.route.velocity(&self.route_state),
+                leg: self.route_state.leg,
+            }
+        }
+    }
+
+    /// Route 0: the leader's reference point and its rate at time `t` after the start.
     fn leader_reference(&self, t: f64) -> ([f64; 2], [f64; 2]) {
         let p = &self.p;
         let d = [p.destination[0] - p.start[0], p.destination[1] - p.start[1]];
@@ -218,7 +571,14 @@ impl RobotFormation {
         let t = self.k as f64 * ts;
         let b = self.p.formation;
         let mut rate = [[0.0; 2]; N];
-        let (leader_r, leader_rate) = self.leader_reference(t);
+        let (leader_r, leader_rate) = if self.p.route == 0 {
+            self.leader_reference(t)
+        } else {
+            (
+                self.route.position(&self.route_state),
+                self.route.velocity(&self.route_state),
+            )
+        };
         self.robots[0].r = leader_r;
         rate[0] = leader_rate;
         for i in 1..N {
@@ -254,7 +614,29 @@ impl RobotFormation {
                 robot.r[1] += rate[i][1] * ts;
             }
         }
+        if self.p.route != 0 {
+            self.route.advance(&mut self.route_state, self.p.route_accel, ts);
+        }
         self.k += 1;
+    }
+
+    fn check_route(&self) -> Result<(), ModelError> {
+        let p = &self.p;
+        if p.route_accel.is_nan() || p.route_accel <= 0.0 {
+            return Err(ModelError::invalid("route_accel", p.route_accel, "must be > 0"));
+        }
+        if p.route == 5 {
+            for (k, w) in p.waypoints[..p.waypoint_count as usize].iter().enumerate() {
+                if !w.iter().all(|x| x.is_finite()) || w[2] <= 0.0 || w[3] < 0.0 {
+                    return Err(ModelError::invalid(
+                        format!("waypoint[{}]", k + 1),
+                        format!("{w:?}"),
+                        "needs a finite position, speed > 0 and dwell >= 0",
+                    ));
+                }
+            }
+        }
+        Ok(())
     }
 }
 
@@ -278,6 +660,10 @@ fn default_params() -> Params {
         noise_std: 0.0,
         seed: 1,
         formation: FORMATION,
+        route: 0,
+        route_accel: 0.5,
+        waypoint_count: 1,
+        waypoints: [[4.0, 7.0, 0.7, 0.0]; CUSTOM_WAYPOINTS],
     }
 }
 
@@ -301,9 +687,9 @@ impl FmuModel for RobotFormation {
             Variable::real_parameter("sample_period", vr::SAMPLE_PERIOD, d.sample_period, "s", "Sampling period Ts of the controllers (Table 4.4)"),
             Variable::real_parameter("start_x", vr::START_X, d.start[0], "m", "Initial leader position, X (Table 4.4)"),
             Variable::real_parameter("start_y", vr::START_Y, d.start[1], "m", "Initial leader position, Y (Table 4.4)"),
-            Variable::real_parameter("destination_x", vr::DEST_X, d.destination[0], "m", "Destination, X (Table 4.4)"),
-            Variable::real_parameter("destination_y", vr::DEST_Y, d.destination[1], "m", "Destination, Y (Table 4.4)"),
-            Variable::real_parameter("ref_speed", vr::REF_SPEED, d.ref_speed, "m/s", "Speed of the leader's reference point along the straight path").real_range(Some(0.0), None),
+            Variable::real_parameter("destination_x", vr::DEST_X, d.destination[0], "m", "Destination, X (Table 4.4; route 0)"),
+            Variable::real_parameter("destination_y", vr::DEST_Y, d.destination[1], "m", "Destination, Y (Table 4.4; route 0)"),
+            Variable::real_parameter("ref_speed", vr::REF_SPEED, d.ref_speed, "m/s", "Speed of the leader's reference point along the straight path (route 0)").real_range(Some(0.0), None),
             Variable::real_parameter("wheel_speed_max", vr::WHEEL_SPEED_MAX, d.wheel_speed_max, "rad/s", "Wheel angular speed limit").real_range(Some(1e-6), None),
             Variable::real_parameter("consensus_gain", vr::CONSENSUS_GAIN, d.consensus_gain, "1/s", "Consensus gain k of the offset-form update (eqs 4.12-4.13)").real_range(Some(0.0), None),
             Variable::real_parameter("consensus_integral_gain", vr::CONSENSUS_INTEGRAL_GAIN, d.consensus_integral_gain, "1/s2", "Integral gain k_I of the consensus (removes the lag behind a moving leader; 0 gives the plain offset form)").real_range(Some(0.0), None),
@@ -311,7 +697,26 @@ impl FmuModel for RobotFormation {
             Variable::real_parameter("heading_gain", vr::HEADING_GAIN, d.heading_gain, "1/s", "Local controller: gain on the heading error").real_range(Some(0.0), None),
             Variable::real_parameter("noise_std", vr::NOISE_STD, d.noise_std, "m", "Standard deviation of the Gaussian position-sensor noise").real_range(Some(0.0), None),
             Variable::integer_parameter("seed", vr::SEED, d.seed, "Seed of the sensor noise"),
+            Variable::integer_parameter("route", vr::ROUTE, d.route, ROUTE_DESCRIPTION).integer_range(Some(0), Some(5)),
+            Variable::real_parameter("route_accel", vr::ROUTE_ACCEL, d.route_accel, "m/s2", "Acceleration limit of the leader's reference speed on routes 1-5 (start from rest, speed changes, braking to rest at every dwell and at the end)").real_range(Some(1e-6), None),
+            Variable::integer_parameter("waypoint_count", vr::WAYPOINT_COUNT, d.waypoint_count, "Route 5 (custom): number of waypoints after the start").integer_range(Some(1), Some(CUSTOM_WAYPOINTS as i32)),
         ];
+        for k in 0..CUSTOM_WAYPOINTS {
+            for (f, (field, unit, text)) in WAYPOINT_FIELDS.iter().enumerate() {
+                let var = Variable::real_parameter(
+                    format!("waypoint[{}].{field}", k + 1),
+                    vr::WAYPOINT_BASE + 4 * k as u32 + f as u32,
+                    d.waypoints[k][f],
+                    unit,
+                    format!("Route 5 (custom), waypoint {}: {text}", k + 1),
+                );
+                v.push(match *field {
+                    "speed" => var.real_range(Some(1e-6), None),
+                    "dwell" => var.real_range(Some(0.0), None),
+                    _ => var,
+                });
+            }
+        }
         for i in 0..N {
             for (axis, name) in ["bx", "by"].iter().enumerate() {
                 v.push(Variable::real_parameter(
@@ -359,12 +764,15 @@ impl FmuModel for RobotFormation {
 
     fn new(_ctx: &InstantiateContext) -> Result<Self, ModelError> {
         let p = default_params();
+        let route = Route::of(&p);
         Ok(RobotFormation {
-            robots: Self::initial_robots(&p),
+            robots: Self::initial_robots(&p, &route),
             p,
             links: [[[0.0; 2]; N]; N],
             k: 0,
             t0: 0.0,
+            route,
+            route_state: RouteState::default(),
         })
     }
 
@@ -385,9 +793,14 @@ impl FmuModel for RobotFormation {
             vr::POSITION_GAIN => p.position_gain,
             vr::HEADING_GAIN => p.heading_gain,
             vr::NOISE_STD => p.noise_std,
+            vr::ROUTE_ACCEL => p.route_accel,
             r if (vr::FORMATION_BASE..vr::FORMATION_BASE + 2 * N as u32).contains(&r) => {
                 let k = (r - vr::FORMATION_BASE) as usize;
                 p.formation[k / 2][k % 2]
+            }
+            r if (vr::WAYPOINT_BASE..vr::WAYPOINT_BASE + 4 * CUSTOM_WAYPOINTS as u32).contains(&r) => {
+                let k = (r - vr::WAYPOINT_BASE) as usize;
+                p.waypoints[k / 4][k % 4]
             }
             r if (vr::OUTPUT_BASE..vr::OUTPUT_BASE + 10 * N as u32).contains(&r) => {
                 let i = ((r - vr::OUTPUT_BASE) / 10) as usize;
@@ -443,28 +856,60 @@ impl FmuModel for RobotFormation {
             vr::POSITION_GAIN => p.position_gain = x,
             vr::HEADING_GAIN => p.heading_gain = x,
             vr::NOISE_STD => p.noise_std = x,
+            vr::ROUTE_ACCEL => {
+                if x.is_nan() || x <= 0.0 {
+                    return Err(ModelError::invalid("route_accel", x, "must be > 0"));
+                }
+                p.route_accel = x
+            }
+            r if (vr::WAYPOINT_BASE..vr::WAYPOINT_BASE + 4 * CUSTOM_WAYPOINTS as u32).contains(&r) => {
+                let k = (r - vr::WAYPOINT_BASE) as usize;
+                p.waypoints[k / 4][k % 4] = x;
+            }
             r => {
                 let k = (r - vr::FORMATION_BASE) as usize;
                 p.formation[k / 2][k % 2] = x;
             }
         }
-        // Parameters move the initial poses; the state is rebuilt until the run starts.
-        self.robots = Self::initial_robots(&self.p);
+        // Parameters move the route and the initial poses; the state is rebuilt until the
+        // run starts.
+        self.rebuild();
         Ok(())
     }
 
-    fn get_integer(&self, _vr: u32) -> i32 {
-        self.p.seed
+    fn get_integer(&self, r: u32) -> i32 {
+        match r {
+            vr::ROUTE => self.p.route,
+            vr::WAYPOINT_COUNT => self.p.waypoint_count,
+            _ => self.p.seed,
+        }
     }
 
-    fn set_integer(&mut self, _vr: u32, value: i32) -> Result<(), ModelError> {
-        self.p.seed = value;
+    fn set_integer(&mut self, r: u32, value: i32) -> Result<(), ModelError> {
+        match r {
+            vr::ROUTE => {
+                if !(0..=5).contains(&value) {
+                    return Err(ModelError::invalid("route", value, "must be 0 to 5"));
+                }
+                self.p.route = value;
+            }
+            vr::WAYPOINT_COUNT => {
+                if !(1..=CUSTOM_WAYPOINTS as i32).contains(&value) {
+                    return Err(ModelError::invalid("waypoint_count", value, "must be 1 to 8"));
+                }
+                self.p.waypoint_count = value;
+            }
+            _ => self.p.seed = value,
+        }
+        self.rebuild();
         Ok(())
     }
 
     fn exit_initialization_mode(&mut self, experiment: &Experiment) -> Result<(), ModelError> {
+        self.check_route()?;
         self.t0 = experiment.start_time;
-        self.robots = Self::initial_robots(&self.p);
+        self.rebuild();
+        self.route_state = RouteState::default();
         self.k = 0;
         Ok(())
     }
@@ -502,6 +947,12 @@ impl FmuModel for RobotFormation {
         for b in p.formation.iter().flatten() {
             w.f64(*b);
         }
+        w.i32(p.route);
+        w.f64(p.route_accel);
+        w.i32(p.waypoint_count);
+        for x in p.waypoints.iter().flatten() {
+            w.f64(*x);
+        }
         for r in &self.robots {
             for x in [r.x, r.y, r.theta, r.vx_odom, r.vy_odom, r.r[0], r.r[1], r.w[0], r.w[1]] {
                 w.f64(x);
@@ -512,6 +963,11 @@ impl FmuModel for RobotFormation {
         }
         w.u64(self.k);
         w.f64(self.t0);
+        let st = &self.route_state;
+        w.usize(st.leg);
+        for x in [st.s, st.v, st.dwell] {
+            w.f64(x);
+        }
     }
 
     fn load(&mut self, rd: &mut SnapshotReader<'_>) -> Result<(), ModelError> {
@@ -539,6 +995,18 @@ impl FmuModel for RobotFormation {
         for b in p.formation.iter_mut().flatten() {
             *b = rd.f64()?;
         }
+        p.route = rd.i32()?;
+        p.route_accel = rd.f64()?;
+        p.waypoint_count = rd.i32()?;
+        for x in p.waypoints.iter_mut().flatten() {
+            *x = rd.f64()?;
+        }
+        if !(0..=5).contains(&p.route) || !(1..=CUSTOM_WAYPOINTS as i32).contains(&p.waypoint_count) {
+            return Err(ModelError::BadState(format!(
+                "route {} with {} waypoints",
+                p.route, p.waypoint_count
+            )));
+        }
         for r in &mut self.robots {
             let ([r0, r1], [w0, w1]) = (&mut r.r, &mut r.w);
             for x in [
@@ -560,6 +1028,18 @@ impl FmuModel for RobotFormation {
         }
         self.k = rd.u64()?;
         self.t0 = rd.f64()?;
+        self.route = Route::of(&self.p);
+        let st = &mut self.route_state;
+        st.leg = rd.usize()?;
+        st.s = rd.f64()?;
+        st.v = rd.f64()?;
+        st.dwell = rd.f64()?;
+        if st.leg + 1 >= self.route.n {
+            return Err(ModelError::BadState(format!(
+                "leg {} of a route with {} waypoints",
+                st.leg, self.route.n
+            )));
+        }
         Ok(())
     }
 }

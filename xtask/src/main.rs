@@ -2,13 +2,14 @@
 //! variable tables; `cargo xtask package [--out DIR]` builds the release libraries and
 //! writes `DIR/{RobotFormation,AttackSource,FdiMitigation}.fmu` and `DIR/AttackMitigation.ssp`
 //! (default `DIR` = `dist`); `cargo xtask bench-steps` prints the cost of one `fmi2DoStep`
-//! of each FMU.
+//! of each FMU; `cargo xtask campaign` runs the no-harm campaign (`cosim-tests/campaign`).
 //!
 //! `FdiMitigation.fmu` carries the learned models in `resources/models/`: `selection.json`
 //! and the ONNX files of its default classifier and of its learned forecasters (the other
 //! classifiers the config lists stay out; the FMU loads only the default one).
 
 mod bench;
+mod campaign;
 mod zip;
 
 use std::path::{Path, PathBuf};
@@ -149,6 +150,7 @@ fn main() -> ExitCode {
     let result = match args.first().map(String::as_str) {
         Some("model-description") => write_model_descriptions(),
         Some("bench-steps") => bench::run(),
+        Some("campaign") => campaign::main(&args[1..], &root()),
         Some("package") => {
             let out = match args.get(1).map(String::as_str) {
                 Some("--out") => args.get(2).map(PathBuf::from).unwrap_or_else(|| root().join("dist")),
@@ -156,7 +158,7 @@ fn main() -> ExitCode {
             };
             package(&out)
         }
-        _ => Err("usage: cargo xtask model-description | package [--out DIR] | bench-steps".into()),
+        _ => Err("usage: cargo xtask model-description | package [--out DIR] | bench-steps | campaign [--smoke] [--out DIR] [--threads N]".into()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

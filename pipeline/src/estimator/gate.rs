@@ -70,6 +70,17 @@ impl Cusum {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct GateState {
     pub alarm: bool,
+    /// In this alarm a finite measurement was found implausible (an alarm raised by lost
+    /// samples alone has none: the next finite sample is judged as a trusted one would be).
+    pub evidence: bool,
+    /// The alarm outlasted its bound: the output follows the degraded policy.
+    pub degraded: bool,
+    /// Samples of this alarm whose output was extrapolated (free run), not carried along
+    /// the measurement's own increments.
+    pub free_len: usize,
+    /// Signal only: the rate per sample the free run extrapolates with, the slope of the
+    /// trusted samples just before the alarm.
+    pub slope: f64,
     /// CUSUM of the one-step residual.
     pub step: Cusum,
     /// CUSUM of the multi-step (drift) residual; in alarm, of the free-run residual.

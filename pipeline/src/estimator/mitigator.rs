@@ -15,6 +15,12 @@ use super::gate::{GateConfig, GateState};
 use super::history::{History, Sample};
 use super::window::{fill_window, ForecastChoice, WindowForecaster};
 
+/// Samples just before an alarm that the free run's slope leaves out.
+const TREND_GUARD: usize = 3;
+
+/// Committed samples whose mean is the "standing" motion hypothesis of the gate.
+const STANDING_SAMPLES: usize = 3;
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Mode {
     /// Trusted history and a residual gate (DESIGN §4.5).
@@ -37,6 +43,60 @@ pub struct MitigatorConfig {
     /// cannot tell a slow drift from the plant's own motion, so the test would flag every
     /// acceleration. 0 switches it off.
     pub drift_window: usize,
+    /// Samples an alarm may last before the output gives up mitigating and follows
+    /// `degraded_policy` (0 = unbounded): a free run is never trusted for ever.
+    pub max_alarm: usize,
+    /// The same bound with the auxiliary rate, whose forecast is dead reckoning: its error
+    /// grows with the rate's own error only, so 0 (unbounded) is the default.
+    pub max_alarm_aux: usize,
+    pub degraded_policy: DegradedPolicy,
+    /// Signal only: the trusted samples whose straight-line slope the free run extrapolates.
+    pub trend_window: usize,
+    /// Signal only: the largest rate of the measured quantity the plant can produce, in
+    /// signal units per unit of the rate (per second with `rate_gain` = T_s); an increment
+    /// beyond it cannot re-synchronise an alarm. 0 = no bound.
+    pub rate_limit: f64,
+    /// Signal only: what a level shift (a jump after which the measurement moves as the
+    /// plant did) is taken for.
+    pub level_shift: LevelShift,
+}
+
+/// Signal only, a jump followed by a measurement that moves as the plant did is either the
+/// start of a shift (a bias, a replay) or the end of one that came in too slowly to be seen
+/// (a ramp that drops back). The two cannot be told apart from the signal.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LevelShift {
+    /// Trusted again after one such sample: an undetected drift's end is taken at once, so
+    /// no run is made worse than without mitigation; a bias passes after its first sample.
+    Accept,
+    /// Removed: the output is carried along the measurement's increments with the jump
+    /// taken off until the measurement returns or the alarm reaches `max_alarm`. Biases are
+    /// removed; the end of an undetected ramp is held off too, which makes it worse.
+    Remove,
+}
+
+/// What the output does once an alarm has outlasted `max_alarm`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DegradedPolicy {
+    /// The measurement passes through (as without mitigation); a non-finite one holds the
+    /// last output.
+    PassThrough,
+    /// The last output is held.
+    Hold,
+}
+
+/// What the mitigator is doing with the current sample.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(i32)]
+pub enum Status {
+    /// The measurement passes through.
+    Trusted = 0,
+    /// The alarm is up and the output is the correction.
+    Mitigating = 1,
+    /// The alarm outlasted its bound; the output follows the degraded policy.
+    Degraded = 2,
+    /// Too little history to test against yet.
+    WarmingUp = 3,
 }
 
 impl Default for MitigatorConfig {
@@ -52,6 +112,12 @@ impl Default for MitigatorConfig {
             mode: Mode::Gated,
             warmup: 20,
             drift_window: 20,
+            max_alarm: 40,
+            max_alarm_aux: 0,
+            degraded_policy: DegradedPolicy::PassThrough,
+            trend_window: 20,
+            rate_limit: 2.0,
+            level_shift: LevelShift::Accept,
         }
     }
 }
@@ -95,6 +161,12 @@ impl MitigatorConfig {
         if g.clear_samples == 0 {
             return err("Expected clear_samples >= 1, got 0".into());
         }
+        if !(self.rate_limit.is_finite() && self.rate_limit >= 0.0) {
+            return err(format!("Expected rate_limit >= 0, got {}", self.rate_limit));
+        }
+        if self.trend_window < 2 {
+            return err(format!("Expected trend_window >= 2, got {}", self.trend_window));
+        }
         Ok(())
     }
 }
@@ -113,9 +185,18 @@ pub struct Evaluation {
     pub score: f64,
     /// The drift test's residual (NaN when the test is off or not possible yet).
     pub drift: f64,
+    pub status: Status,
     trusted: bool,
     /// Samples before this one that are replaced by predictions (the alarm's leak).
     replace: usize,
+    /// An accepted level shift: the committed history moves by this much, so that the
+    /// forecaster sees one continuous signal at the new level (0 otherwise).
+    rebase: f64,
+    /// The value committed as history `z` when not trusted, if it is not `output`.
+    committed: f64,
+    /// Re-synchronised: the newest committed samples that were consistent measurements
+    /// become trusted history again, so the forecaster continues from the measurement.
+    accept_back: usize,
     gate: GateState,
     /// The plugged-in forecaster's residual `ỹ_t − ŷ_t` on a trusted sample, for its σ̂
     /// (NaN otherwise).
@@ -132,8 +213,12 @@ impl Evaluation {
             alarm: false,
             score,
             drift,
+            status: Status::Trusted,
             trusted: true,
             replace: 0,
+            rebase: 0.0,
+            accept_back: 0,
+            committed: f64::NAN,
             gate,
             residual: f64::NAN,
         }
@@ -149,8 +234,12 @@ impl Evaluation {
             alarm: true,
             score,
             drift: f64::NAN,
+            status: Status::Mitigating,
             trusted: false,
             replace: 0,
+            rebase: 0.0,
+            accept_back: 0,
+            committed: f64::NAN,
             gate,
             residual: f64::NAN,
         }
@@ -172,6 +261,9 @@ pub struct Mitigator {
     /// trusted residuals with their count, and its plain prediction for the sample after
     /// `samples` committed ones (evaluating twice runs it once).
     learned: Option<Box<dyn WindowForecaster>>,
+    /// The rate per sample of the latest free run (signal only), for an alarm that comes
+    /// before a full trend window of measurements exists again.
+    slope_memory: f64,
     window_buf: Vec<f64>,
     resid_var: f64,
     resid_count: u64,
@@ -199,7 +291,14 @@ impl Mitigator {
     fn build(cfg: MitigatorConfig, learned: Option<Box<dyn WindowForecaster>>) -> Result<Self, ConfigError> {
         cfg.validate()?;
         let needed = learned.as_ref().map_or(0, |f| f.history_needed().max(f.window()));
-        let capacity = cfg.ar.window.max(cfg.drift_window).max(needed) + cfg.ar.context() + 2;
+        let capacity = cfg
+            .ar
+            .window
+            .max(cfg.drift_window)
+            .max(cfg.trend_window + TREND_GUARD)
+            .max(needed)
+            + cfg.ar.context()
+            + 2;
         Ok(Mitigator {
             history: History::with_capacity(capacity),
             ar: ArForecaster::new(cfg.ar),
@@ -209,6 +308,7 @@ impl Mitigator {
             drift_var: 0.0,
             drift_count: 0,
             window_buf: vec![0.0; learned.as_ref().map_or(0, |f| f.window())],
+            slope_memory: 0.0,
             learned,
             resid_var: 0.0,
             resid_count: 0,
@@ -295,14 +395,22 @@ impl Mitigator {
         self.predict_at(0, n, u_next)
     }
 
+    /// Whether the drift test may raise and hold the alarm (with the rate only).
     fn drift_active(&self) -> bool {
         self.cfg.ar.use_aux && self.cfg.drift_window > 0
+    }
+
+    /// Whether the drift residual is computed: for the test, and signal only for the
+    /// spread of free runs (not with a plugged-in forecaster, whose chained predictions
+    /// would cost `drift_window` inferences per sample).
+    fn drift_measured(&self) -> bool {
+        self.cfg.drift_window > 0 && (self.cfg.ar.use_aux || self.learned.is_none())
     }
 
     /// The drift residual `ỹ_t − ŷ_{t|t−n}` (forecast chained over the newest n samples).
     fn drift_residual(&mut self, y: f64, u: f64) -> f64 {
         let n = self.cfg.drift_window;
-        if !self.drift_active() || self.history.len() < n + self.cfg.ar.context() {
+        if !self.drift_measured() || self.history.len() < n + self.cfg.ar.context() {
             return f64::NAN;
         }
         y - self.predict_replacing(n, u)
@@ -328,16 +436,12 @@ impl Mitigator {
     pub fn evaluate(&mut self, y: f64, u: f64) -> Evaluation {
         let cfg = self.cfg;
         let u = if cfg.ar.use_aux && u.is_finite() { u } else { 0.0 };
-        let mut gate = self.gate;
+        let gate = self.gate;
         if !self.ready() {
             // Warm-up: nothing to test against yet; a non-finite sample holds the last value.
             // A plugged-in forecaster collects the residuals of its σ̂ meanwhile.
-            let last = if self.history.is_empty() {
-                0.0
-            } else {
-                self.history.get(0).z
-            };
-            return if y.is_finite() {
+            let last = self.last_output();
+            let mut e = if y.is_finite() {
                 let residual = if self.learned.is_some() && !self.history.is_empty() {
                     y - self.prediction(u)
                 } else {
@@ -350,79 +454,401 @@ impl Mitigator {
             } else {
                 Evaluation::untrusted(last, f64::NAN, 0.0, gate)
             };
+            e.status = Status::WarmingUp;
+            return e;
         }
-        let prediction = self.prediction(u);
+        let mut prediction = self.prediction(u);
+        if gate.alarm && self.trend_active() {
+            prediction = self.last_output() + gate.slope;
+        }
         let sigma = self.sigma();
+        if cfg.mode == Mode::Paper {
+            return self.evaluate_paper(y, prediction, sigma);
+        }
+        if gate.degraded {
+            return self.evaluate_degraded(y, u, prediction, sigma);
+        }
+        if !y.is_finite() {
+            let mut gate = gate;
+            if !gate.alarm {
+                gate.raise();
+                if self.trend_active() {
+                    gate.slope = self.trend_slope(0);
+                    return Evaluation::untrusted(
+                        self.last_output() + gate.slope,
+                        f64::NAN,
+                        0.0,
+                        GateState {
+                            alarm_len: 1,
+                            free_len: 1,
+                            ..gate
+                        },
+                    );
+                }
+            }
+            gate.alarm_len += 1;
+            gate.free_len += 1;
+            gate.clear_count = 0;
+            if self.bound_reached(&gate) {
+                return self.degrade(y, gate);
+            }
+            return Evaluation::untrusted(prediction, f64::NAN, 0.0, gate);
+        }
+        if !gate.alarm || !gate.evidence {
+            return self.evaluate_trusted(y, u, prediction, sigma);
+        }
+        self.evaluate_alarm(y, u, prediction, sigma)
+    }
+
+    fn evaluate_paper(&mut self, y: f64, prediction: f64, sigma: f64) -> Evaluation {
+        let cfg = self.cfg;
+        let mut gate = self.gate;
         let residual = if self.learned.is_some() {
             y - prediction
         } else {
             f64::NAN
         };
         if !y.is_finite() {
-            if !gate.alarm {
-                gate.raise();
-            }
-            gate.alarm_len += 1;
-            gate.clear_count = 0;
             return Evaluation::untrusted(prediction, f64::NAN, 0.0, gate);
         }
+        // Eqs 3.15–3.16 literally; the CUSUM only reports.
         let score = (y - prediction) / sigma;
-        if cfg.mode == Mode::Paper {
-            // Eqs 3.15–3.16 literally; the CUSUM only reports.
-            gate.accumulate(&cfg.gate, score);
-            let alarm = gate.step.largest() > cfg.gate.threshold;
-            return Evaluation {
-                alarm,
-                attack_estimate: y - prediction,
-                residual,
-                ..Evaluation::trusted(prediction, prediction, score, gate, f64::NAN)
-            };
+        gate.accumulate(&cfg.gate, score);
+        let alarm = gate.step.largest() > cfg.gate.threshold;
+        Evaluation {
+            alarm,
+            attack_estimate: y - prediction,
+            residual,
+            ..Evaluation::trusted(prediction, prediction, score, gate, f64::NAN)
         }
-        if !gate.alarm {
-            let drift = self.drift_residual(y, u);
-            let drift_fires = self.drift_ready() && gate.drift.update(&cfg.gate, drift / self.drift_sigma());
-            if !(gate.accumulate(&cfg.gate, score) | drift_fires) {
-                return Evaluation {
-                    residual,
-                    ..Evaluation::trusted(y, prediction, score, gate, drift)
-                };
+    }
+
+    /// The gate's residual: against the prediction, or, signal only, against the interval
+    /// between the two motion hypotheses "moving on as forecast" and "standing where the
+    /// signal was" (0 inside it), so that a stop is no surprise. "Where it was" is the mean
+    /// of the newest [`STANDING_SAMPLES`] committed values: a shift of the signal then
+    /// stays outside the interval for a few samples, long enough for the CUSUM.
+    fn gate_residual(&self, y: f64, prediction: f64) -> f64 {
+        let n = STANDING_SAMPLES.min(self.history.len());
+        if self.cfg.ar.use_aux || n == 0 {
+            return y - prediction;
+        }
+        let standing = (0..n).map(|i| self.history.get(i).z).sum::<f64>() / n as f64;
+        let (lo, hi) = (prediction.min(standing), prediction.max(standing));
+        y - y.clamp(lo, hi)
+    }
+
+    /// The spread of a forecast extrapolated over `n` samples: σ̂ widened by the drift
+    /// horizon, plus the measured spread of `drift_window`-step extrapolations on trusted
+    /// history, its variance growing in proportion to `n`.
+    fn free_run_sigma(&self, n: usize) -> f64 {
+        let g = &self.cfg.gate;
+        let s = self.sigma();
+        let mut var = s * s * (1.0 + n as f64 / g.drift_horizon);
+        if self.drift_count > 0 && self.cfg.drift_window > 0 {
+            var += self.drift_var * n as f64 / self.cfg.drift_window as f64;
+        }
+        var.sqrt()
+    }
+
+    /// A sample tested as a trusted one: raises the alarm on the CUSUM, the jump threshold
+    /// or (with the rate) the drift test. Also judges the first finite sample after lost
+    /// ones (an alarm without evidence), against the spread of the extrapolation over them.
+    fn evaluate_trusted(&mut self, y: f64, u: f64, prediction: f64, sigma: f64) -> Evaluation {
+        let cfg = self.cfg;
+        let mut gate = self.gate;
+        let residual = if self.learned.is_some() {
+            y - prediction
+        } else {
+            f64::NAN
+        };
+        let dropout = gate.alarm;
+        let spread = if dropout {
+            self.free_run_sigma(gate.free_len)
+        } else {
+            sigma
+        };
+        let test = self.gate_residual(y, prediction) / spread;
+        let score = (y - prediction) / sigma;
+        let drift = self.drift_residual(y, u);
+        let drift_fires = !dropout && self.drift_ready() && gate.drift.update(&cfg.gate, drift / self.drift_sigma());
+        // Signal only, the CUSUM is left out: persistent small residuals are what the
+        // plant's own maneuvers (a start from rest, a stop, a turn) produce against any
+        // forecast, so only a jump raises the alarm.
+        let jump_only = dropout || !cfg.ar.use_aux;
+        let fires = if jump_only {
+            test.abs() > cfg.gate.jump
+        } else {
+            gate.accumulate(&cfg.gate, test)
+        };
+        if !(fires | drift_fires) {
+            if dropout {
+                gate.clear();
             }
-            // Raised: the samples the firing CUSUM had been accumulating were attacked too.
-            let run = if drift_fires {
-                gate.step.run.max(gate.drift.run)
-            } else {
-                gate.step.run
-            };
-            let leaked = run.saturating_sub(1).min(self.history.len() - cfg.ar.context());
-            gate.raise();
-            gate.alarm_len = 1;
-            let prediction = self.predict_replacing(leaked, u);
-            let score = (y - prediction) / sigma;
             return Evaluation {
-                replace: leaked,
-                drift,
-                ..Evaluation::untrusted(prediction, y, score, gate)
+                residual,
+                ..Evaluation::trusted(y, prediction, score, gate, drift)
             };
         }
+        if dropout {
+            // The samples after the lost ones are implausible: a real alarm from here on.
+            gate.evidence = true;
+            gate.alarm_len += 1;
+            gate.free_len += 1;
+            let score = (y - prediction) / sigma;
+            return Evaluation::untrusted(prediction, y, score, gate);
+        }
+        // Raised: the samples the firing CUSUM had been accumulating were attacked too.
+        let run = if drift_fires {
+            gate.step.run.max(gate.drift.run)
+        } else {
+            gate.step.run
+        };
+        let leaked = run.saturating_sub(1).min(self.history.len() - cfg.ar.context());
+        gate.raise();
+        gate.evidence = true;
+        gate.alarm_len = 1;
+        gate.free_len = 1;
+        let prediction = if self.trend_active() {
+            gate.slope = self.trend_slope(leaked);
+            self.predict_replacing(leaked, u);
+            self.last_output_before(leaked) + (leaked + 1) as f64 * gate.slope
+        } else {
+            self.predict_replacing(leaked, u)
+        };
+        let score = (y - prediction) / sigma;
+        let raised = Evaluation {
+            replace: leaked,
+            drift,
+            ..Evaluation::untrusted(prediction, y, score, gate)
+        };
+        if self.trend_active() && cfg.level_shift == LevelShift::Accept {
+            // Whether the jump starts an attack or ends an undetected drift is known one
+            // sample later; until then the measurement passes (the free run continues from
+            // the value before the jump), so the end of a drift is never held back.
+            return Evaluation {
+                output: y,
+                attack_estimate: 0.0,
+                committed: prediction,
+                ..raised
+            };
+        }
+        raised
+    }
+
+    /// A finite sample while the alarm is up; the output is the free-running forecast.
+    ///
+    /// Signal only, the measurement is trusted again when it moves as a plant signal does:
+    /// - a level shift: right after the jump that raised the alarm, its increment matches
+    ///   the slope the free run extrapolates (taken per [`LevelShift`]);
+    /// - re-synchronisation: for `clear_samples` samples in a row it agrees with its own
+    ///   one-step prediction and its increment is within `rate_limit` (any velocity: the
+    ///   plant may have stopped or turned meanwhile). With [`LevelShift::Remove`] it must
+    ///   also be near the forecast, and while it moves as the plant did the output is
+    ///   carried along its increments with the jump taken off.
+    ///
+    /// With the rate: near the dead-reckoned forecast and consistent with itself for
+    /// `clear_samples` samples, and the drift test quiet.
+    fn evaluate_alarm(&mut self, y: f64, u: f64, prediction: f64, sigma: f64) -> Evaluation {
+        let cfg = self.cfg;
+        let mut gate = self.gate;
         gate.alarm_len += 1;
-        let band = cfg.gate.clear * sigma * (1.0 + gate.alarm_len as f64 / cfg.gate.drift_horizon).sqrt();
+        let score = (y - prediction) / sigma;
+        let last = *self.history.get(0);
         let own = (y - self.raw_prediction(u)).abs();
-        let mut consistent = (y - prediction).abs() <= band && own <= cfg.gate.clear * sigma;
-        if self.drift_ready() {
-            // With a trustworthy rate the free-run forecast does not drift: a residual that
-            // keeps one sign (a slow ramp still running) blocks clearing. The sums are capped
-            // at 2h so they drain within a few dozen samples once the residual is small.
-            gate.drift.update(&cfg.gate, (y - prediction) / self.drift_sigma());
-            gate.drift.pos = gate.drift.pos.min(2.0 * cfg.gate.threshold);
-            gate.drift.neg = gate.drift.neg.min(2.0 * cfg.gate.threshold);
-            consistent &= gate.drift.largest() < cfg.gate.threshold;
+        let self_consistent = own <= cfg.gate.clear * sigma;
+        let increment = y - last.raw;
+        let as_before = (increment - (prediction - last.z)).abs() <= cfg.gate.clear * sigma;
+        if cfg.ar.use_aux {
+            let band = cfg.gate.clear * sigma * (1.0 + gate.alarm_len as f64 / cfg.gate.drift_horizon).sqrt();
+            let mut consistent = (y - prediction).abs() <= band && self_consistent;
+            if self.drift_ready() {
+                // With a trustworthy rate the free-run forecast does not drift: a residual
+                // that keeps one sign (a slow ramp still running) blocks clearing. The sums
+                // are capped at 2h so they drain within a few dozen samples once the
+                // residual is small.
+                gate.drift.update(&cfg.gate, (y - prediction) / self.drift_sigma());
+                gate.drift.pos = gate.drift.pos.min(2.0 * cfg.gate.threshold);
+                gate.drift.neg = gate.drift.neg.min(2.0 * cfg.gate.threshold);
+                consistent &= gate.drift.largest() < cfg.gate.threshold;
+            }
+            return self.count_towards_clearing(gate, consistent, y, prediction, score, prediction);
         }
+        let plausible =
+            cfg.rate_limit <= 0.0 || increment.abs() <= cfg.rate_limit * cfg.ar.rate_gain + cfg.gate.clear * sigma;
+        let moves_like_a_plant = self_consistent && plausible;
+        match cfg.level_shift {
+            LevelShift::Accept => {
+                // The loop may have reacted to the jump (a controller reading this signal
+                // turns at once): any change of rate the plant can make is allowed.
+                let shift_like = (increment - (prediction - last.z)).abs()
+                    <= cfg.rate_limit * cfg.ar.rate_gain + cfg.gate.clear * sigma;
+                if gate.alarm_len == 2 && shift_like && plausible && last.raw.is_finite() {
+                    gate.clear();
+                    return Evaluation {
+                        rebase: last.raw - last.z,
+                        ..Evaluation::trusted(y, prediction, score, gate, f64::NAN)
+                    };
+                }
+                gate.free_len += 1;
+                let band = cfg.gate.clear * self.free_run_sigma(gate.free_len);
+                let near = (y - prediction).abs() <= band;
+                self.count_towards_clearing(gate, near && moves_like_a_plant, y, prediction, score, prediction)
+            }
+            LevelShift::Remove => {
+                let carried = as_before && moves_like_a_plant && last.raw.is_finite();
+                let output = if carried {
+                    last.z + increment
+                } else {
+                    gate.free_len += 1;
+                    prediction
+                };
+                let band = cfg.gate.clear * self.free_run_sigma(gate.free_len);
+                let near = (y - prediction).abs() <= band;
+                self.count_towards_clearing(gate, near && moves_like_a_plant, y, prediction, score, output)
+            }
+        }
+    }
+
+    /// Counts a consistent sample towards clearing; clears after `clear_samples` of them,
+    /// degrades once the alarm outlasts its bound, else outputs `output`.
+    fn count_towards_clearing(
+        &self,
+        mut gate: GateState,
+        consistent: bool,
+        y: f64,
+        prediction: f64,
+        score: f64,
+        output: f64,
+    ) -> Evaluation {
         gate.clear_count = if consistent { gate.clear_count + 1 } else { 0 };
-        if gate.clear_count >= cfg.gate.clear_samples {
+        if gate.clear_count >= self.cfg.gate.clear_samples {
+            let accept_back = if self.trend_active() { gate.clear_count - 1 } else { 0 };
             gate.clear();
-            return Evaluation::trusted(y, prediction, score, gate, f64::NAN);
+            return Evaluation {
+                accept_back,
+                ..Evaluation::trusted(y, prediction, score, gate, f64::NAN)
+            };
         }
-        Evaluation::untrusted(prediction, y, score, gate)
+        if self.bound_reached(&gate) {
+            return self.degrade(y, gate);
+        }
+        Evaluation {
+            prediction,
+            ..Evaluation::untrusted(output, y, score, gate)
+        }
+    }
+
+    /// Signal only, without a plugged-in forecaster, a free run extrapolates a straight line.
+    fn trend_active(&self) -> bool {
+        !self.cfg.ar.use_aux && self.learned.is_none()
+    }
+
+    /// The rate per sample a free run extrapolates: the least-squares slope of the newest
+    /// `trend_window` committed values older than the newest `skip`, when they are all
+    /// accepted measurements; else the slope of the last free run (right after an alarm,
+    /// the history is too short or holds the previous free run). Bounded by `rate_limit`.
+    fn trend_slope(&self, skip: usize) -> f64 {
+        // The newest samples before a jump may hold the attack's first, smaller values.
+        let skip = skip + TREND_GUARD;
+        let n = self.cfg.trend_window;
+        let fresh = self.history.len() >= skip + n && (skip..skip + n).all(|b| self.history.get(b).measured);
+        let slope = if fresh {
+            self.fitted_slope(skip, n)
+        } else {
+            self.slope_memory
+        };
+        let bound = self.cfg.rate_limit * self.cfg.ar.rate_gain;
+        if bound > 0.0 {
+            slope.clamp(-bound, bound)
+        } else {
+            slope
+        }
+    }
+
+    fn fitted_slope(&self, skip: usize, n: usize) -> f64 {
+        let mean_i = (n - 1) as f64 / 2.0;
+        let mean_z = (0..n).map(|b| self.history.get(skip + b).z).sum::<f64>() / n as f64;
+        let (mut sxy, mut sxx) = (0.0, 0.0);
+        for b in 0..n {
+            // Time runs opposite to the back-index.
+            let i = (n - 1 - b) as f64 - mean_i;
+            sxy += i * (self.history.get(skip + b).z - mean_z);
+            sxx += i * i;
+        }
+        sxy / sxx
+    }
+
+    fn bound_reached(&self, gate: &GateState) -> bool {
+        let bound = if self.cfg.ar.use_aux {
+            self.cfg.max_alarm_aux
+        } else {
+            self.cfg.max_alarm
+        };
+        bound > 0 && gate.alarm_len > bound
+    }
+
+    /// The newest committed value older than the newest `skip`.
+    fn last_output_before(&self, skip: usize) -> f64 {
+        if self.history.len() > skip {
+            self.history.get(skip).z
+        } else {
+            self.last_output()
+        }
+    }
+
+    /// The value the output holds when there is nothing better: the last committed one.
+    fn last_output(&self) -> f64 {
+        if self.history.is_empty() {
+            0.0
+        } else {
+            self.history.get(0).z
+        }
+    }
+
+    /// The output under the degraded policy.
+    fn degraded_output(&self, y: f64) -> f64 {
+        match self.cfg.degraded_policy {
+            DegradedPolicy::PassThrough if y.is_finite() => y,
+            _ => self.last_output(),
+        }
+    }
+
+    /// The alarm outlasted `max_alarm`: the output follows the degraded policy from here on.
+    fn degrade(&self, y: f64, mut gate: GateState) -> Evaluation {
+        gate.degraded = true;
+        gate.clear_count = 0;
+        let output = self.degraded_output(y);
+        Evaluation {
+            status: Status::Degraded,
+            ..Evaluation::untrusted(output, y, 0.0, gate)
+        }
+    }
+
+    /// Degraded: the output follows the policy until the measurement has been consistent
+    /// with itself for `clear_samples` samples; then it is trusted again.
+    fn evaluate_degraded(&mut self, y: f64, u: f64, prediction: f64, sigma: f64) -> Evaluation {
+        let cfg = self.cfg;
+        let mut gate = self.gate;
+        gate.alarm_len += 1;
+        let own = (y - self.raw_prediction(u)).abs();
+        let consistent = y.is_finite() && own <= cfg.gate.clear * sigma;
+        gate.clear_count = if consistent { gate.clear_count + 1 } else { 0 };
+        let score = if y.is_finite() { (y - prediction) / sigma } else { 0.0 };
+        if gate.clear_count >= cfg.gate.clear_samples {
+            let accept_back = gate.clear_count - 1;
+            gate.clear();
+            return Evaluation {
+                accept_back,
+                ..Evaluation::trusted(y, prediction, score, gate, f64::NAN)
+            };
+        }
+        let output = self.degraded_output(y);
+        Evaluation {
+            status: Status::Degraded,
+            prediction,
+            ..Evaluation::untrusted(output, if y.is_finite() { y } else { f64::NAN }, score, gate)
+        }
     }
 
     /// Commits an evaluation of `(y, u)` made by [`Mitigator::evaluate`] on this state.
@@ -435,11 +861,31 @@ impl Mitigator {
                 s.measured = false;
             }
         }
+        for b in 0..e.accept_back.min(self.history.len()) {
+            let s = self.history.get_mut(b);
+            if s.raw.is_finite() {
+                s.z = s.raw;
+                s.measured = true;
+            }
+        }
+        if e.rebase != 0.0 && !self.history.is_empty() {
+            // The newest sample (the jump) is taken as measured, the older ones move to it.
+            let newest = self.history.get_mut(0);
+            newest.z = newest.raw;
+            newest.measured = true;
+            for b in 1..self.history.len() {
+                let s = self.history.get_mut(b);
+                s.z += e.rebase;
+                s.raw += e.rebase;
+            }
+        }
         let paper = self.cfg.mode == Mode::Paper && y.is_finite();
         let (z, measured) = if paper || e.trusted {
             (y, true)
-        } else {
+        } else if e.committed.is_nan() {
             (e.output, false)
+        } else {
+            (e.committed, false)
         };
         self.history.push(Sample { z, u, measured, raw: y });
         if e.trusted && e.drift.is_finite() {
@@ -453,10 +899,13 @@ impl Mitigator {
             let alpha = (1.0 / self.resid_count as f64).max(1.0 / 200.0);
             self.resid_var += alpha * (e.residual * e.residual - self.resid_var);
         }
+        if e.gate.alarm {
+            self.slope_memory = e.gate.slope;
+        }
         self.gate = e.gate;
         self.samples += 1;
         self.cached = None;
-        if measured || e.replace > 0 {
+        if measured || e.replace > 0 || e.rebase != 0.0 || e.accept_back > 0 {
             self.ar.fit(&self.history);
         }
         if let Some(f) = self.learned.as_mut() {
@@ -484,6 +933,7 @@ impl Mitigator {
             drift_count: self.drift_count,
             resid_var: self.resid_var,
             resid_count: self.resid_count,
+            slope_memory: self.slope_memory,
             forecaster: self.learned.as_ref().map(|f| f.export_state()),
         }
     }
@@ -518,6 +968,7 @@ impl Mitigator {
         self.drift_count = s.drift_count;
         self.resid_var = s.resid_var;
         self.resid_count = s.resid_count;
+        self.slope_memory = s.slope_memory;
         self.cached = None;
         Ok(())
     }
@@ -537,5 +988,7 @@ pub struct MitigatorState {
     /// The plugged-in forecaster's σ̂ statistics and its own state.
     pub resid_var: f64,
     pub resid_count: u64,
+    /// The rate per sample of the latest free run (signal only).
+    pub slope_memory: f64,
     pub forecaster: Option<Vec<f64>>,
 }

@@ -25,7 +25,9 @@ pub use gate::GateConfig;
 pub use gate::{Cusum, GateState};
 pub use history::History;
 pub use history::Sample;
-pub use mitigator::{ConfigError, Evaluation, Mitigator, MitigatorConfig, MitigatorState, Mode};
+pub use mitigator::{
+    ConfigError, DegradedPolicy, Evaluation, LevelShift, Mitigator, MitigatorConfig, MitigatorState, Mode, Status,
+};
 pub use window::{fill_window, ForecastChoice, WindowForecaster};
 
 /// Index of each base model in the stack, as reported by `selected_model`.

@@ -1,0 +1,206 @@
+//! The no-harm campaign: the mitigation judged over routes with stops, turns and speed
+//! changes, a 10-minute patrol, four kinds of link, every attack kind with variants of
+//! amplitude, band and timing (short, long, never-ending, starting during a maneuver), and
+//! several noise seeds. Each attacked run is compared with the same attack unmitigated and
+//! with the no-attack twin (same route and seed, nothing in the link); each link also runs
+//! without attack with the mitigation in the loop.
+//!
+//! The runs couple the three models through their `FmuModel` trait as the fmpy master
+//! couples the packaged FMUs (`cosim`); `cosim-tests/test_campaign.py` checks that one
+//! case gives the same samples through fmpy. `cargo xtask campaign` runs it and writes
+//! the CSV and the summary; the test suite runs the smoke subset against committed
+//! figures.
+
+#![forbid(unsafe_code)]
+
+pub mod cosim;
+pub mod matrix;
+pub mod metrics;
+pub mod report;
+pub mod tolerance;
+
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+use cosim::{run, Link, Setup, Trace, Value};
+use matrix::{Case, LinkCase, Route, Scope};
+use metrics::{attack_figures, clean_figures, AttackFigures, CleanFigures};
+
+/// The plant of a route and seed, with the campaign's sensor noise.
+pub fn plant_parameters(route: &Route, seed: i32) -> Vec<(&'static str, Value)> {
+    let mut p = vec![
+        ("noise_std", Value::Real(matrix::NOISE_STD)),
+        ("seed", Value::Int(seed)),
+        ("sample_period", Value::Real(cosim::STEP)),
+    ];
+    if route.preset != 0 {
+        p.push(("route", Value::Int(route.preset)));
+    }
+    p
+}
+
+/// FdiMitigation with its defaults, the odometry switched as the link says.
+pub fn mitigation_parameters(link: &LinkCase) -> Vec<(&'static str, Value)> {
+    vec![
+        ("sample_period", Value::Real(cosim::STEP)),
+        ("use_aux_rate", Value::Bool(link.use_aux)),
+    ]
+}
+
+/// Campaign settings beyond the matrix.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Options {
+    /// FdiMitigation parameters set on top of the defaults (e.g. to compare a setting).
+    pub mitigation: Vec<(&'static str, Value)>,
+}
+
+pub fn attack_parameters(case: &Case) -> Vec<(&'static str, Value)> {
+    let mut p = case.attack.params.clone();
+    p.push(("sample_period", Value::Real(cosim::STEP)));
+    p.push(("seed", Value::Int(case.seed)));
+    p.push(("t_start", Value::Real(case.t_start())));
+    p.push(("t_stop", Value::Real(case.t_stop().min(1e9))));
+    p
+}
+
+fn with_options(mut p: Vec<(&'static str, Value)>, options: &Options) -> Vec<(&'static str, Value)> {
+    p.extend(options.mitigation.iter().copied());
+    p
+}
+
+/// The setups of an attacked case: (mitigated, unmitigated).
+pub fn attacked_setups(case: &Case, options: &Options) -> (Setup, Setup) {
+    let base = Setup {
+        plant: plant_parameters(&case.route, case.seed),
+        link: case.link.link,
+        attack: Some(attack_parameters(case)),
+        mitigation: Some(with_options(mitigation_parameters(&case.link), options)),
+        stop_time: case.route.duration,
+    };
+    let unmitigated = Setup {
+        mitigation: None,
+        ..base.clone()
+    };
+    (base, unmitigated)
+}
+
+pub fn twin_setup(route: &Route, seed: i32) -> Setup {
+    Setup {
+        plant: plant_parameters(route, seed),
+        link: Link {
+            from: 1,
+            to: 1,
+            axis: 0,
+        },
+        attack: None,
+        mitigation: None,
+        stop_time: route.duration,
+    }
+}
+
+pub fn clean_setup(route: &Route, link: &LinkCase, seed: i32, options: &Options) -> Setup {
+    Setup {
+        mitigation: Some(with_options(mitigation_parameters(link), options)),
+        link: link.link,
+        ..twin_setup(route, seed)
+    }
+}
+
+/// A no-attack run with the mitigation in one link.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CleanCase {
+    pub route: Route,
+    pub link: LinkCase,
+    pub seed: i32,
+}
+
+pub fn clean_cases(scope: Scope) -> Vec<CleanCase> {
+    let mut out = Vec::new();
+    for route in matrix::routes(scope) {
+        for link in matrix::LINKS {
+            for seed in matrix::seeds(scope) {
+                out.push(CleanCase { route, link, seed });
+            }
+        }
+    }
+    out
+}
+
+/// Runs `f` over `items` on `threads` threads; results keep the order of `items`.
+fn parallel<T: Sync, R: Send>(items: &[T], threads: usize, f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    let next = AtomicUsize::new(0);
+    let out: Mutex<Vec<Option<R>>> = Mutex::new((0..items.len()).map(|_| None).collect());
+    std::thread::scope(|s| {
+        for _ in 0..threads.max(1) {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                if i >= items.len() {
+                    break;
+                }
+                let r = f(&items[i]);
+                out.lock().expect("no worker panics while holding the lock")[i] = Some(r);
+            });
+        }
+    });
+    out.into_inner()
+        .expect("workers done")
+        .into_iter()
+        .map(|r| r.expect("every item ran"))
+        .collect()
+}
+
+/// The whole campaign's figures.
+pub struct Results {
+    pub attacked: Vec<(Case, AttackFigures)>,
+    pub clean: Vec<(CleanCase, CleanFigures)>,
+}
+
+pub fn campaign(scope: Scope, threads: usize, options: &Options) -> Result<Results, String> {
+    let twin_keys: Vec<(Route, i32)> = matrix::routes(scope)
+        .into_iter()
+        .flat_map(|r| matrix::seeds(scope).into_iter().map(move |s| (r, s)))
+        .collect();
+    let twins: Vec<Trace> = parallel(&twin_keys, threads, |(r, s)| run(&twin_setup(r, *s)))
+        .into_iter()
+        .collect::<Result<_, _>>()?;
+    let twin: HashMap<(i32, i32), &Trace> = twin_keys
+        .iter()
+        .zip(&twins)
+        .map(|((r, s), t)| ((r.preset, *s), t))
+        .collect();
+    let cases = matrix::cases(scope);
+    let attacked = parallel(&cases, threads, |case| -> Result<AttackFigures, String> {
+        let (m, u) = attacked_setups(case, options);
+        let (m, u) = (run(&m)?, run(&u)?);
+        Ok(attack_figures(
+            &m,
+            &u,
+            twin[&(case.route.preset, case.seed)],
+            case.link.link.attacked_robot(),
+            case.t_start(),
+            case.t_stop(),
+        ))
+    });
+    let clean_list = clean_cases(scope);
+    let clean = parallel(&clean_list, threads, |c| -> Result<CleanFigures, String> {
+        let m = run(&clean_setup(&c.route, &c.link, c.seed, options))?;
+        Ok(clean_figures(
+            &m,
+            twin[&(c.route.preset, c.seed)],
+            c.link.link.attacked_robot(),
+        ))
+    });
+    Ok(Results {
+        attacked: cases
+            .into_iter()
+            .zip(attacked)
+            .map(|(c, f)| f.map(|f| (c, f)))
+            .collect::<Result<_, _>>()?,
+        clean: clean_list
+            .into_iter()
+            .zip(clean)
+            .map(|(c, f)| f.map(|f| (c, f)))
+            .collect::<Result<_, _>>()?,
+    })
+}

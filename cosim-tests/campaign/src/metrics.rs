@@ -1,0 +1,145 @@
+//! What the campaign measures in each run.
+
+use crate::cosim::{deviation, Trace, STEP};
+
+/// Figures of one attacked run, mitigated, against the same attack unmitigated.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AttackFigures {
+    /// Attacked robot's largest and RMS distance from its no-attack twin [m].
+    pub max_mitigated: f64,
+    pub rms_mitigated: f64,
+    pub max_unmitigated: f64,
+    pub rms_unmitigated: f64,
+    /// Seconds from the attack's start to the first alarm (NaN: never raised in it).
+    pub detection_delay: f64,
+    /// Seconds from the attack's end to the alarm's first clearing after it (NaN: never
+    /// clears, or the attack never ends).
+    pub time_to_clear: f64,
+    /// Alarm samples and rising edges outside the attack: before it starts, and after the
+    /// alarm first cleared once it ended.
+    pub false_alarm_samples: usize,
+    pub false_alarm_episodes: usize,
+    /// Largest |y_corrected − genuine measurement| outside the attack window [m].
+    pub max_error_outside: f64,
+    /// Samples whose status is degraded (2).
+    pub degraded_samples: usize,
+}
+
+impl AttackFigures {
+    /// Mitigated worse than unmitigated by more than this is harm.
+    pub const HARM_MARGIN: f64 = 0.02;
+
+    pub fn harm(&self) -> f64 {
+        self.max_mitigated - self.max_unmitigated
+    }
+
+    pub fn no_harm(&self) -> bool {
+        self.harm() <= Self::HARM_MARGIN
+    }
+}
+
+fn rms(x: &[f64]) -> f64 {
+    (x.iter().map(|v| v * v).sum::<f64>() / x.len().max(1) as f64).sqrt()
+}
+
+fn max(x: impl IntoIterator<Item = f64>) -> f64 {
+    x.into_iter().fold(0.0, f64::max)
+}
+
+fn episodes(alarm: impl IntoIterator<Item = bool>) -> (usize, usize, usize) {
+    let (mut samples, mut edges, mut longest, mut run, mut last) = (0, 0, 0, 0, false);
+    for a in alarm {
+        if a {
+            samples += 1;
+            run += 1;
+            longest = longest.max(run);
+            if !last {
+                edges += 1;
+            }
+        } else {
+            run = 0;
+        }
+        last = a;
+    }
+    (samples, edges, longest)
+}
+
+pub const DEGRADED: i32 = 2;
+
+pub fn attack_figures(
+    mitigated: &Trace,
+    unmitigated: &Trace,
+    twin: &Trace,
+    robot: usize,
+    t_start: f64,
+    t_stop: f64,
+) -> AttackFigures {
+    let dm = deviation(mitigated, twin, robot);
+    let du = deviation(unmitigated, twin, robot);
+    let n = mitigated.alarm.len();
+    let k_start = ((t_start / STEP).round() as usize).min(n);
+    let k_stop = if t_stop.is_finite() {
+        ((t_stop / STEP).round() as usize).min(n)
+    } else {
+        n
+    };
+    let alarm = &mitigated.alarm;
+    let detection_delay = alarm[k_start..k_stop]
+        .iter()
+        .position(|&a| a)
+        .map_or(f64::NAN, |k| k as f64 * STEP);
+    let cleared = if k_stop < n {
+        alarm[k_stop..].iter().position(|&a| !a).map(|k| k + k_stop)
+    } else {
+        None
+    };
+    let time_to_clear = cleared.map_or(f64::NAN, |k| (k - k_stop) as f64 * STEP);
+    let outside = |k: usize| k < k_start || cleared.is_some_and(|c| k >= c);
+    let (false_alarm_samples, false_alarm_episodes, _) =
+        episodes((0..n).map(|k| alarm[k] && outside(k)).collect::<Vec<_>>());
+    let max_error_outside = max((0..n)
+        .filter(|&k| k < k_start || k >= k_stop)
+        .map(|k| (mitigated.y_corrected[k] - mitigated.y[k]).abs()));
+    AttackFigures {
+        max_mitigated: max(dm.iter().copied()),
+        rms_mitigated: rms(&dm),
+        max_unmitigated: max(du.iter().copied()),
+        rms_unmitigated: rms(&du),
+        detection_delay,
+        time_to_clear,
+        false_alarm_samples,
+        false_alarm_episodes,
+        max_error_outside,
+        degraded_samples: mitigated.status.iter().filter(|&&s| s == DEGRADED).count(),
+    }
+}
+
+/// Figures of a run without attack, with the mitigation in the loop.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CleanFigures {
+    /// Attacked robot's largest distance from its twin without mitigation [m].
+    pub max_deviation: f64,
+    /// Largest |y_corrected − measurement| [m].
+    pub max_correction: f64,
+    pub false_alarm_samples: usize,
+    pub false_alarm_episodes: usize,
+    /// Longest false-alarm episode [s].
+    pub longest_episode: f64,
+    pub degraded_samples: usize,
+}
+
+pub fn clean_figures(mitigated: &Trace, twin: &Trace, robot: usize) -> CleanFigures {
+    let (samples, edges, longest) = episodes(mitigated.alarm.iter().copied());
+    CleanFigures {
+        max_deviation: max(deviation(mitigated, twin, robot)),
+        max_correction: max(mitigated
+            .y_corrected
+            .iter()
+            .zip(&mitigated.y)
+            .map(|(c, y)| (c - y).abs())),
+        false_alarm_samples: samples,
+        false_alarm_episodes: edges,
+        longest_episode: longest as f64 * STEP,
+        degraded_samples: mitigated.status.iter().filter(|&&s| s == DEGRADED).count(),
+    }
+}

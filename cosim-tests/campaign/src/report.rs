@@ -1,0 +1,185 @@
+//! The campaign's CSV files and its summary tables (Markdown).
+
+use std::fmt::Write as _;
+
+use crate::matrix::{attacks, Class, LINKS};
+use crate::Results;
+
+fn f(x: f64) -> String {
+    if x.is_nan() {
+        "".into()
+    } else {
+        format!("{x:.4}")
+    }
+}
+
+/// One row per attacked run.
+pub fn attacked_csv(r: &Results) -> String {
+    let mut s = String::from(
+        "route,link,attack,class,timing,seed,t_start,t_stop,max_mitigated,rms_mitigated,max_unmitigated,rms_unmitigated,harm,no_harm,detection_delay,time_to_clear,false_alarm_samples,false_alarm_episodes,max_error_outside,degraded_samples\n",
+    );
+    for (c, m) in &r.attacked {
+        let _ = writeln!(
+            s,
+            "{},{},{},{:?},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            c.route.name,
+            c.link.name,
+            c.attack.name,
+            c.attack.class,
+            c.timing.name(),
+            c.seed,
+            c.t_start(),
+            if c.t_stop().is_finite() {
+                c.t_stop().to_string()
+            } else {
+                "never".into()
+            },
+            f(m.max_mitigated),
+            f(m.rms_mitigated),
+            f(m.max_unmitigated),
+            f(m.rms_unmitigated),
+            f(m.harm()),
+            m.no_harm(),
+            f(m.detection_delay),
+            f(m.time_to_clear),
+            m.false_alarm_samples,
+            m.false_alarm_episodes,
+            f(m.max_error_outside),
+            m.degraded_samples
+        );
+    }
+    s
+}
+
+/// One row per no-attack run.
+pub fn clean_csv(r: &Results) -> String {
+    let mut s = String::from(
+        "route,link,seed,duration,max_deviation,max_correction,false_alarm_samples,false_alarm_episodes,longest_episode,degraded_samples\n",
+    );
+    for (c, m) in &r.clean {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},{},{}",
+            c.route.name,
+            c.link.name,
+            c.seed,
+            c.route.duration,
+            f(m.max_deviation),
+            f(m.max_correction),
+            m.false_alarm_samples,
+            m.false_alarm_episodes,
+            f(m.longest_episode),
+            m.degraded_samples
+        );
+    }
+    s
+}
+
+fn worst(x: impl IntoIterator<Item = f64>) -> f64 {
+    x.into_iter().fold(0.0, f64::max)
+}
+
+fn median(mut x: Vec<f64>) -> f64 {
+    x.retain(|v| !v.is_nan());
+    if x.is_empty() {
+        return f64::NAN;
+    }
+    x.sort_by(f64::total_cmp);
+    x[x.len() / 2]
+}
+
+fn cell(x: f64, digits: usize) -> String {
+    if x.is_nan() {
+        "–".into()
+    } else {
+        format!("{x:.digits$}")
+    }
+}
+
+/// The summary: no harm and the worst figures per link, per attack, and without attack.
+pub fn summary(r: &Results) -> String {
+    let mut s = String::new();
+    let total = r.attacked.len();
+    let harmless = r.attacked.iter().filter(|(_, m)| m.no_harm()).count();
+    let _ = writeln!(
+        s,
+        "{total} attacked runs, no harm (mitigated max deviation ≤ unmitigated + {} m) in {harmless} ({:.1} %); {} runs without attack.\n",
+        crate::metrics::AttackFigures::HARM_MARGIN,
+        100.0 * harmless as f64 / total.max(1) as f64,
+        r.clean.len()
+    );
+    s.push_str("| link | runs | no harm | worst harm [m] | abrupt: worst max dev mitigated / unmitigated [m] | subtle: worst mitigated / unmitigated [m] | abrupt: median detection [s] | worst time to clear [s] | worst error outside attacks [m] |\n");
+    s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    for link in LINKS {
+        let rows: Vec<_> = r.attacked.iter().filter(|(c, _)| c.link == link).collect();
+        let class = |k: Class| rows.iter().filter(move |(c, _)| c.attack.class == k);
+        let ok = rows.iter().filter(|(_, m)| m.no_harm()).count();
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.1} % | {} | {} / {} | {} / {} | {} | {} | {} |",
+            link.name,
+            rows.len(),
+            100.0 * ok as f64 / rows.len().max(1) as f64,
+            cell(worst(rows.iter().map(|(_, m)| m.harm())), 3),
+            cell(worst(class(Class::Abrupt).map(|(_, m)| m.max_mitigated)), 3),
+            cell(worst(class(Class::Abrupt).map(|(_, m)| m.max_unmitigated)), 3),
+            cell(worst(class(Class::Subtle).map(|(_, m)| m.max_mitigated)), 3),
+            cell(worst(class(Class::Subtle).map(|(_, m)| m.max_unmitigated)), 3),
+            cell(
+                median(class(Class::Abrupt).map(|(_, m)| m.detection_delay).collect()),
+                2
+            ),
+            cell(
+                worst(rows.iter().map(|(_, m)| m.time_to_clear).filter(|v| !v.is_nan())),
+                2
+            ),
+            cell(worst(rows.iter().map(|(_, m)| m.max_error_outside)), 3),
+        );
+    }
+    s.push_str("\nWorst max deviation over routes, timings and seeds, mitigated / unmitigated [m]:\n\n| attack | ");
+    s.push_str(&LINKS.map(|l| l.name).join(" | "));
+    s.push_str(" |\n|---|");
+    s.push_str(&"---:|".repeat(LINKS.len()));
+    s.push('\n');
+    for a in attacks() {
+        let _ = write!(s, "| {} |", a.name);
+        for link in LINKS {
+            let rows: Vec<_> = r
+                .attacked
+                .iter()
+                .filter(|(c, _)| c.link == link && c.attack.name == a.name)
+                .collect();
+            let harm = rows.iter().any(|(_, m)| !m.no_harm());
+            let _ = write!(
+                s,
+                " {} / {}{} |",
+                cell(worst(rows.iter().map(|(_, m)| m.max_mitigated)), 3),
+                cell(worst(rows.iter().map(|(_, m)| m.max_unmitigated)), 3),
+                if harm { " **harm**" } else { "" }
+            );
+        }
+        s.push('\n');
+    }
+    s.push_str("\nWithout attack, mitigation in the loop:\n\n| link | runs | worst max |y_corrected − y| [m] | worst false-alarm episodes per 10 min | longest episode [s] | worst deviation [m] | degraded samples |\n|---|---:|---:|---:|---:|---:|---:|\n");
+    for link in LINKS {
+        let rows: Vec<_> = r.clean.iter().filter(|(c, _)| c.link == link).collect();
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} |",
+            link.name,
+            rows.len(),
+            cell(worst(rows.iter().map(|(_, m)| m.max_correction)), 3),
+            cell(
+                worst(
+                    rows.iter()
+                        .map(|(c, m)| m.false_alarm_episodes as f64 * 600.0 / c.route.duration)
+                ),
+                2
+            ),
+            cell(worst(rows.iter().map(|(_, m)| m.longest_episode)), 2),
+            cell(worst(rows.iter().map(|(_, m)| m.max_deviation)), 3),
+            rows.iter().map(|(_, m)| m.degraded_samples).sum::<usize>(),
+        );
+    }
+    s
+}

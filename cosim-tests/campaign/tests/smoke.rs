@@ -1,0 +1,198 @@
+//! The smoke subset of the no-harm campaign (two routes, four links, every attack, one
+//! seed): the product's requirements, and every figure against the committed reference
+//! figures under the named tolerances of `fdi_campaign::tolerance`.
+//!
+//! Reference: `cargo xtask campaign --smoke --out cosim-tests/campaign/reference`.
+
+use std::collections::HashMap;
+use std::sync::OnceLock;
+
+use fdi_campaign::matrix::{Class, Scope};
+use fdi_campaign::tolerance::{no_worse, FLOOR_M, FLOOR_S, FLOOR_SAMPLES};
+use fdi_campaign::{campaign, report, Options, Results};
+
+fn results() -> &'static Results {
+    static R: OnceLock<Results> = OnceLock::new();
+    R.get_or_init(|| campaign(Scope::Smoke, 2, &Options::default()).expect("the smoke campaign runs"))
+}
+
+/// Rows of a CSV as maps from column name to text.
+fn rows(text: &str) -> Vec<HashMap<String, String>> {
+    let mut lines = text.lines();
+    let head: Vec<String> = lines.next().expect("a header").split(',').map(String::from).collect();
+    lines
+        .map(|l| head.iter().cloned().zip(l.split(',').map(String::from)).collect())
+        .collect()
+}
+
+fn num(row: &HashMap<String, String>, col: &str) -> f64 {
+    let v = &row[col];
+    if v.is_empty() {
+        f64::NAN
+    } else {
+        v.parse().unwrap_or_else(|e| panic!("{col} = {v}: {e}"))
+    }
+}
+
+fn reference(name: &str) -> Vec<HashMap<String, String>> {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("reference")
+        .join(name);
+    rows(&std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display())))
+}
+
+/// Compares `measured` with `reference` row by row (same cases, same order) on the given
+/// columns and their floors; returns every figure that got worse.
+fn regressions(
+    measured: &str,
+    reference: &[HashMap<String, String>],
+    key: &[&str],
+    columns: &[(&str, f64)],
+) -> Vec<String> {
+    let measured = rows(measured);
+    assert_eq!(
+        measured.len(),
+        reference.len(),
+        "the smoke matrix changed: regenerate the reference"
+    );
+    let mut worse = Vec::new();
+    for (m, r) in measured.iter().zip(reference) {
+        let id: Vec<&str> = key.iter().map(|k| m[*k].as_str()).collect();
+        assert_eq!(
+            id,
+            key.iter().map(|k| r[*k].as_str()).collect::<Vec<_>>(),
+            "case order changed"
+        );
+        for &(col, floor) in columns {
+            let (a, b) = (num(m, col), num(r, col));
+            if !no_worse(a, b, floor) {
+                worse.push(format!("{}: {col} {a} (reference {b})", id.join(" / ")));
+            }
+        }
+    }
+    worse
+}
+
+/// A case's name in the CSV files.
+fn key(row: &HashMap<String, String>) -> String {
+    ["route", "link", "attack", "timing", "seed"]
+        .map(|k| row[k].as_str())
+        .join(" / ")
+}
+
+#[test]
+fn harm_only_where_the_reference_admits_it() {
+    // The reference records the runs that fall short of no harm (README, "No harm"); a
+    // change that makes any other run worse than without mitigation fails here.
+    let admitted: Vec<String> = reference("attacked.csv")
+        .iter()
+        .filter(|r| r["no_harm"] == "false")
+        .map(key)
+        .collect();
+    let harmful: Vec<String> = rows(&report::attacked_csv(results()))
+        .iter()
+        .filter(|r| r["no_harm"] == "false")
+        .map(|r| format!("{} (harm {} m)", key(r), r["harm"]))
+        .collect();
+    let new: Vec<&String> = harmful
+        .iter()
+        .filter(|h| !admitted.iter().any(|a| h.starts_with(a.as_str())))
+        .collect();
+    assert!(new.is_empty(), "harm in runs the reference has none:\n{new:#?}");
+    assert!(
+        admitted.len() * 20 <= results().attacked.len(),
+        "more than 5 % of the runs do harm: {admitted:#?}"
+    );
+}
+
+#[test]
+fn without_attack_the_output_stays_the_measurement() {
+    for (c, m) in &results().clean {
+        let what = format!("{} / {}", c.route.name, c.link.name);
+        assert!(
+            m.max_correction <= 0.1,
+            "{what}: |y_corrected - y| up to {}",
+            m.max_correction
+        );
+        assert!(
+            m.false_alarm_episodes as f64 <= (c.route.duration / 600.0).ceil(),
+            "{what}: {} false-alarm episodes",
+            m.false_alarm_episodes
+        );
+        assert!(
+            m.longest_episode <= 1.0,
+            "{what}: an episode of {} s",
+            m.longest_episode
+        );
+    }
+}
+
+#[test]
+fn with_odometry_abrupt_attacks_stay_within_five_centimetres() {
+    // Attacks of up to 7 s; the minute-long ones dead-reckon for a minute (within 0.1 m),
+    // and a 0.02 m/s ramp is below what the drift test sees (it does no harm).
+    for (c, m) in results().attacked.iter().filter(|(c, _)| c.link.use_aux) {
+        let limit = match (c.attack.class, c.attack.length <= 7.0) {
+            (Class::Abrupt, true) => 0.05,
+            _ => 0.15,
+        };
+        assert!(
+            m.max_mitigated <= limit,
+            "{} / {} / {}: {:.3} m > {limit} m",
+            c.route.name,
+            c.attack.name,
+            c.timing.name(),
+            m.max_mitigated
+        );
+    }
+}
+
+#[test]
+fn figures_are_no_worse_than_the_reference() {
+    let r = results();
+    let mut worse = regressions(
+        &report::attacked_csv(r),
+        &reference("attacked.csv"),
+        &["route", "link", "attack", "timing", "seed"],
+        &[
+            ("max_mitigated", FLOOR_M),
+            ("rms_mitigated", FLOOR_M),
+            ("max_error_outside", FLOOR_M),
+            ("time_to_clear", FLOOR_S),
+            ("false_alarm_samples", FLOOR_SAMPLES),
+        ],
+    );
+    worse.extend(regressions(
+        &report::clean_csv(r),
+        &reference("clean.csv"),
+        &["route", "link", "seed"],
+        &[
+            ("max_deviation", FLOOR_M),
+            ("max_correction", FLOOR_M),
+            ("false_alarm_samples", FLOOR_SAMPLES),
+        ],
+    ));
+    // Detection delay of the abrupt attacks (the subtle ones may go unseen).
+    let reference_rows = reference("attacked.csv");
+    for ((c, m), row) in r.attacked.iter().zip(&reference_rows) {
+        if c.attack.class == Class::Abrupt && !no_worse(m.detection_delay, num(row, "detection_delay"), FLOOR_S) {
+            worse.push(format!(
+                "{} / {} / {}: detection_delay {}",
+                c.route.name, c.link.name, c.attack.name, m.detection_delay
+            ));
+        }
+    }
+    assert!(
+        worse.is_empty(),
+        "{} figures worse than the reference:\n{}",
+        worse.len(),
+        worse.join("\n")
+    );
+}
+
+#[test]
+fn the_campaign_is_deterministic() {
+    let again = campaign(Scope::Smoke, 1, &Options::default()).expect("runs");
+    assert_eq!(report::attacked_csv(results()), report::attacked_csv(&again));
+    assert_eq!(report::clean_csv(results()), report::clean_csv(&again));
+}
