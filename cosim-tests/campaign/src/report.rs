@@ -88,6 +88,11 @@ fn median(mut x: Vec<f64>) -> f64 {
     x[x.len() / 2]
 }
 
+/// Mitigated over unmitigated largest deviation (a millimetre floor for the divisor).
+fn ratio(m: &crate::metrics::AttackFigures) -> f64 {
+    m.max_mitigated / m.max_unmitigated.max(1e-3)
+}
+
 fn cell(x: f64, digits: usize) -> String {
     if x.is_nan() {
         "–".into()
@@ -108,19 +113,20 @@ pub fn summary(r: &Results) -> String {
         100.0 * harmless as f64 / total.max(1) as f64,
         r.clean.len()
     );
-    s.push_str("| link | runs | no harm | worst harm [m] | abrupt: worst max dev mitigated / unmitigated [m] | subtle: worst mitigated / unmitigated [m] | abrupt: median detection [s] | worst time to clear [s] | worst error outside attacks [m] |\n");
-    s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    s.push_str("| link | runs | no harm | worst harm [m] | abrupt: median mitigated / unmitigated | abrupt: worst max dev mitigated / unmitigated [m] | subtle: worst mitigated / unmitigated [m] | abrupt: median detection [s] | worst time to clear [s] | worst error outside attacks [m] |\n");
+    s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for link in LINKS {
         let rows: Vec<_> = r.attacked.iter().filter(|(c, _)| c.link == link).collect();
         let class = |k: Class| rows.iter().filter(move |(c, _)| c.attack.class == k);
         let ok = rows.iter().filter(|(_, m)| m.no_harm()).count();
         let _ = writeln!(
             s,
-            "| {} | {} | {:.1} % | {} | {} / {} | {} / {} | {} | {} | {} |",
+            "| {} | {} | {:.1} % | {} | {} | {} / {} | {} / {} | {} | {} | {} |",
             link.name,
             rows.len(),
             100.0 * ok as f64 / rows.len().max(1) as f64,
             cell(worst(rows.iter().map(|(_, m)| m.harm())), 3),
+            cell(median(class(Class::Abrupt).map(|(_, m)| ratio(m)).collect()), 2),
             cell(worst(class(Class::Abrupt).map(|(_, m)| m.max_mitigated)), 3),
             cell(worst(class(Class::Abrupt).map(|(_, m)| m.max_unmitigated)), 3),
             cell(worst(class(Class::Subtle).map(|(_, m)| m.max_mitigated)), 3),
@@ -136,7 +142,7 @@ pub fn summary(r: &Results) -> String {
             cell(worst(rows.iter().map(|(_, m)| m.max_error_outside)), 3),
         );
     }
-    s.push_str("\nWorst max deviation over routes, timings and seeds, mitigated / unmitigated [m]:\n\n| attack | ");
+    s.push_str("\nPer attack: the median over routes, timings and seeds of the largest deviation mitigated / unmitigated, and the worst mitigated / worst unmitigated [m]:\n\n| attack | ");
     s.push_str(&LINKS.map(|l| l.name).join(" | "));
     s.push_str(" |\n|---|");
     s.push_str(&"---:|".repeat(LINKS.len()));
@@ -152,7 +158,8 @@ pub fn summary(r: &Results) -> String {
             let harm = rows.iter().any(|(_, m)| !m.no_harm());
             let _ = write!(
                 s,
-                " {} / {}{} |",
+                " {}: {} / {}{} |",
+                cell(median(rows.iter().map(|(_, m)| ratio(m)).collect()), 2),
                 cell(worst(rows.iter().map(|(_, m)| m.max_mitigated)), 3),
                 cell(worst(rows.iter().map(|(_, m)| m.max_unmitigated)), 3),
                 if harm { " **harm**" } else { "" }
