@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table in Rust by `cargo xtask model-description`; do not edit. -->
-<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{a75e3120-79e5-a122-e35b-5a7057bd3a6b}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{545d7d12-c5d2-200b-8e6f-9cd74bc42f82}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FdiMitigation" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s"><BaseUnit s="1"/></Unit>
@@ -69,7 +69,7 @@
     </ScalarVariable>
     <!-- 9 -->
     <ScalarVariable name="cusum_threshold" valueReference="7" description="CUSUM decision threshold h, in residual standard deviations" causality="parameter" variability="fixed">
-      <Real start="5"/>
+      <Real start="6"/>
     </ScalarVariable>
     <!-- 10 -->
     <ScalarVariable name="jump_threshold" valueReference="8" description="A single residual beyond this many standard deviations raises the alarm at once" causality="parameter" variability="fixed">

@@ -598,6 +598,7 @@ impl FmuModel for FdiMitigation {
             w.f64(s.resid_var);
             w.u64(s.resid_count);
             w.f64(s.slope_memory);
+            w.usize(s.probation);
             w.bool(s.forecaster.is_some());
             w.f64s(s.forecaster.as_deref().unwrap_or(&[]));
         }
@@ -696,6 +697,7 @@ impl FmuModel for FdiMitigation {
             let (drift_var, drift_count) = (r.f64()?, r.u64()?);
             let (resid_var, resid_count) = (r.f64()?, r.u64()?);
             let slope_memory = r.f64()?;
+            let probation = r.usize()?;
             let has_forecaster = r.bool()?;
             let forecaster_state = r.f64s()?;
             let mut m = self.build_mitigator().map_err(ModelError::BadState)?;
@@ -711,6 +713,7 @@ impl FmuModel for FdiMitigation {
                 resid_var,
                 resid_count,
                 slope_memory,
+                probation,
                 forecaster: has_forecaster.then_some(forecaster_state),
             })
             .map_err(|e| ModelError::BadState(e.to_string()))?;

@@ -1,19 +1,16 @@
 //! The leader's routes (parameter `route`): presets 1–4 driven through the safe FMI trait
 //! with the links wired directly and no sensor noise.
 
-use fmi_export::{Experiment, FmuModel, InstantiateContext, Log, SnapshotReader, SnapshotWriter, VarType, Variable};
+mod common;
+
+use common::{start, NoLog};
+use fmi_export::{Experiment, FmuModel, InstantiateContext, SnapshotReader, SnapshotWriter, Variable};
 use plant::robot_formation::{link_vr, links, output_vr, LeaderReference, N};
 use plant::RobotFormation;
 
 const TS: f64 = 0.05;
 /// Default `route_accel` (m/s²).
 const ACCEL: f64 = 0.5;
-
-struct NoLog;
-impl Log for NoLog {
-    fn event(&self, _: std::fmt::Arguments<'_>) {}
-    fn warning(&self, _: std::fmt::Arguments<'_>) {}
-}
 
 fn vr_of(name: &str) -> u32 {
     RobotFormation::variables()
@@ -23,28 +20,8 @@ fn vr_of(name: &str) -> u32 {
         .vr
 }
 
-/// Start values applied, `set` run, initialised at t = 0.
-fn start(set: impl FnOnce(&mut RobotFormation)) -> RobotFormation {
-    let mut m = RobotFormation::new(&InstantiateContext::default()).unwrap();
-    for v in RobotFormation::variables() {
-        match v.var_type {
-            VarType::Real { start: Some(s), .. } => m.set_real(v.vr, s).unwrap(),
-            VarType::Integer { start: Some(s), .. } => m.set_integer(v.vr, s).unwrap(),
-            _ => {}
-        }
-    }
-    set(&mut m);
-    m.exit_initialization_mode(&Experiment {
-        start_time: 0.0,
-        stop_time: None,
-        tolerance: None,
-    })
-    .unwrap();
-    m
-}
-
 fn with_route(route: i32) -> RobotFormation {
-    start(|m| m.set_integer(vr_of("route"), route).unwrap())
+    start::<RobotFormation>(|m| m.set_integer(vr_of("route"), route).unwrap())
 }
 
 /// What one control sample sees: the leader's reference (for the coming sample) and the
@@ -267,7 +244,7 @@ fn default_route_is_bit_identical_to_the_paper_path() {
     // FNV-1a over the bits of all 36 outputs after each of the first 300 and 2000 samples
     // with the default parameters (route 0), links wired to the sensor outputs: the values
     // printed by the same loop run on the code before routes were added (commit 1b8415e).
-    let mut m = start(|_| {});
+    let mut m = start::<RobotFormation>(|_| {});
     let mut h: u64 = 0xcbf29ce484222325;
     for k in 0..2000 {
         if k == 300 {
@@ -326,7 +303,7 @@ fn custom_waypoints_reproduce_a_preset() {
         [-26.0, -10.0, 0.7, 10.0],
         [-26.0, -19.0, 0.7, 0.0],
     ];
-    let mut custom = start(|m| {
+    let mut custom = start::<RobotFormation>(|m| {
         m.set_integer(vr_of("route"), 5).unwrap();
         m.set_integer(vr_of("waypoint_count"), 4).unwrap();
         for (k, w) in preset.iter().enumerate() {

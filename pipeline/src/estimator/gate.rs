@@ -29,7 +29,7 @@ impl Default for GateConfig {
     fn default() -> Self {
         GateConfig {
             drift: 1.0,
-            threshold: 5.0,
+            threshold: 6.0,
             jump: 6.0,
             clear: 3.0,
             clear_samples: 10,

@@ -15,6 +15,10 @@ use super::gate::{GateConfig, GateState};
 use super::history::{History, Sample};
 use super::window::{fill_window, ForecastChoice, WindowForecaster};
 
+/// After a degraded alarm ends, new alarms are degraded at once for this many times
+/// `max_alarm` samples.
+const PROBATION_ALARMS: usize = 5;
+
 /// Samples just before an alarm that the free run's slope leaves out.
 const TREND_GUARD: usize = 3;
 
@@ -264,6 +268,9 @@ pub struct Mitigator {
     /// The rate per sample of the latest free run (signal only), for an alarm that comes
     /// before a full trend window of measurements exists again.
     slope_memory: f64,
+    /// Samples left during which a new alarm is degraded at once (signal only): set when a
+    /// degraded alarm ends.
+    probation: usize,
     window_buf: Vec<f64>,
     resid_var: f64,
     resid_count: u64,
@@ -309,6 +316,7 @@ impl Mitigator {
             drift_count: 0,
             window_buf: vec![0.0; learned.as_ref().map_or(0, |f| f.window())],
             slope_memory: 0.0,
+            probation: 0,
             learned,
             resid_var: 0.0,
             resid_count: 0,
@@ -503,11 +511,7 @@ impl Mitigator {
     fn evaluate_paper(&mut self, y: f64, prediction: f64, sigma: f64) -> Evaluation {
         let cfg = self.cfg;
         let mut gate = self.gate;
-        let residual = if self.learned.is_some() {
-            y - prediction
-        } else {
-            f64::NAN
-        };
+        let residual = self.learned_residual(y, prediction);
         if !y.is_finite() {
             return Evaluation::untrusted(prediction, f64::NAN, 0.0, gate);
         }
@@ -520,6 +524,15 @@ impl Mitigator {
             attack_estimate: y - prediction,
             residual,
             ..Evaluation::trusted(prediction, prediction, score, gate, f64::NAN)
+        }
+    }
+
+    /// The plugged-in forecaster's residual for its σ̂ (NaN with the AR forecaster).
+    fn learned_residual(&self, y: f64, prediction: f64) -> f64 {
+        if self.learned.is_some() {
+            y - prediction
+        } else {
+            f64::NAN
         }
     }
 
@@ -557,11 +570,7 @@ impl Mitigator {
     fn evaluate_trusted(&mut self, y: f64, u: f64, prediction: f64, sigma: f64) -> Evaluation {
         let cfg = self.cfg;
         let mut gate = self.gate;
-        let residual = if self.learned.is_some() {
-            y - prediction
-        } else {
-            f64::NAN
-        };
+        let residual = self.learned_residual(y, prediction);
         let dropout = gate.alarm;
         let spread = if dropout {
             self.free_run_sigma(gate.free_len)
@@ -609,6 +618,12 @@ impl Mitigator {
         gate.evidence = true;
         gate.alarm_len = 1;
         gate.free_len = 1;
+        if self.trend_active() && self.probation > 0 {
+            // Soon after a degraded alarm the trusted history may hold the attack: a free
+            // run would start from it, so this alarm is degraded from its first sample.
+            gate.slope = self.slope_memory;
+            return self.degrade(y, gate);
+        }
         let prediction = if self.trend_active() {
             gate.slope = self.trend_slope(leaked);
             self.predict_replacing(leaked, u);
@@ -814,7 +829,8 @@ impl Mitigator {
         }
     }
 
-    /// The alarm outlasted `max_alarm`: the output follows the degraded policy from here on.
+    /// The alarm outlasted `max_alarm` (or came during probation): the output follows the
+    /// degraded policy from here on.
     fn degrade(&self, y: f64, mut gate: GateState) -> Evaluation {
         gate.degraded = true;
         gate.clear_count = 0;
@@ -902,6 +918,11 @@ impl Mitigator {
         if e.gate.alarm {
             self.slope_memory = e.gate.slope;
         }
+        if self.gate.degraded && !e.gate.alarm {
+            self.probation = PROBATION_ALARMS * self.cfg.max_alarm.max(1);
+        } else {
+            self.probation = self.probation.saturating_sub(1);
+        }
         self.gate = e.gate;
         self.samples += 1;
         self.cached = None;
@@ -934,6 +955,7 @@ impl Mitigator {
             resid_var: self.resid_var,
             resid_count: self.resid_count,
             slope_memory: self.slope_memory,
+            probation: self.probation,
             forecaster: self.learned.as_ref().map(|f| f.export_state()),
         }
     }
@@ -969,6 +991,7 @@ impl Mitigator {
         self.resid_var = s.resid_var;
         self.resid_count = s.resid_count;
         self.slope_memory = s.slope_memory;
+        self.probation = s.probation;
         self.cached = None;
         Ok(())
     }
@@ -990,5 +1013,7 @@ pub struct MitigatorState {
     pub resid_count: u64,
     /// The rate per sample of the latest free run (signal only).
     pub slope_memory: f64,
+    /// Samples left during which a new alarm is degraded at once.
+    pub probation: usize,
     pub forecaster: Option<Vec<f64>>,
 }
