@@ -847,7 +847,15 @@ impl Mitigator {
         let cfg = self.cfg;
         let mut gate = self.gate;
         gate.alarm_len += 1;
-        let own = (y - self.raw_prediction(u)).abs();
+        // Signal only, the change of the measurement's increment, which needs no fit (the
+        // AR's intercept still carries the motion before the alarm); with the rate, its
+        // dead-reckoned one-step prediction.
+        let own = if self.trend_active() && self.history.len() >= 2 {
+            let (a, b) = (self.history.get(0).raw, self.history.get(1).raw);
+            ((y - a) - (a - b)).abs() / std::f64::consts::SQRT_2
+        } else {
+            (y - self.raw_prediction(u)).abs()
+        };
         let consistent = y.is_finite() && own <= cfg.gate.clear * sigma;
         gate.clear_count = if consistent { gate.clear_count + 1 } else { 0 };
         let score = if y.is_finite() { (y - prediction) / sigma } else { 0.0 };
