@@ -3,6 +3,9 @@ snapshots, feedthrough, time, logging and many instances at once."""
 
 import ctypes
 import os
+import shutil
+import subprocess
+import sys
 import threading
 
 import numpy as np
@@ -62,7 +65,7 @@ def test_bad_sample_period_is_an_error_with_a_message(raw, name, variable, value
     with pytest.raises(FMICallException):
         r.slave.setReal([r.vr[variable]], [value])
     text = "\n".join(errors(r))
-    assert "sample_period" in text and ("must be > 0" in text or "must be finite" in text), text
+    assert "sample_period" in text and ("min = 0.000001" in text or "must be finite" in text), text
 
 
 def test_nan_parameter_is_an_error(raw):
@@ -91,7 +94,7 @@ def test_communication_point_mismatch_gives_expected_and_actual(raw):
     r.slave.doStep(0.0, 0.05)
     with pytest.raises(FMICallException):
         r.slave.doStep(0.2, 0.05)
-    assert any("Expected currentCommunicationPoint = 0.05 but was 0.2" in m for m in errors(r)), r.messages
+    assert any("Expected currentCommunicationPoint = 0.05 (within " in m and "but was 0.2" in m for m in errors(r)), r.messages
 
 
 @pytest.mark.parametrize("h", [0.0, -0.05])
@@ -243,16 +246,60 @@ def test_many_instances_in_threads_agree(raw):
     assert all(results[i] == results[0] for i in results)
 
 
-@pytest.mark.parametrize(
-    "location",
-    [None, b"", b"file:///tmp/x%20y/resources", b"file:/tmp/res/", b"file://localhost/tmp/res"],
-)
-def test_resource_locations_are_accepted(raw, location):
-    r = raw("FdiMitigation")
+def _initialise_raw(r, c, forecaster):
+    """setup, forecaster, enter and exit initialisation on the raw component `c`; the status
+    of fmi2ExitInitializationMode (the learned models are needed there)."""
     s = r.slave
-    c = s.fmi2Instantiate(b"loc", 1, r.md.guid.encode(), location, ctypes.byref(r.callbacks), 0, 0)
+    assert s.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0) == 0
+    vr = (ctypes.c_uint * 1)(r.vr["forecaster"])
+    assert s.fmi2SetInteger(c, vr, 1, (ctypes.c_int * 1)(forecaster)) == 0
+    assert s.fmi2EnterInitializationMode(c) == 0
+    try:
+        return s.fmi2ExitInitializationMode(c)
+    except FMICallException as e:  # fmpy raises for status > fmi2Warning
+        return e.status
+
+
+@pytest.mark.parametrize("spelling", ["file://{}", "file://{}/", "file:{}", "file://localhost{}", "percent"])
+def test_resource_locations_are_interpreted(raw, tmp_path, spelling):
+    """A location naming the real resources/ folder (in every accepted spelling) is where the
+    learned models are read from: forecaster = learned_stack initialises."""
+    r = raw("FdiMitigation")
+    folder = os.path.join(r.dir, "resources")
+    if spelling == "percent":  # a folder name with a space, percent-encoded in the URI
+        spaced = tmp_path / "x y"
+        shutil.copytree(folder, spaced / "resources")
+        location = "file://" + str(spaced).replace(" ", "%20") + "/resources"
+    else:
+        location = spelling.format(folder)
+    c = r.slave.fmi2Instantiate(b"loc", 1, r.md.guid.encode(), location.encode(), ctypes.byref(r.callbacks), 0, 0)
     assert c, r.messages
-    s.fmi2FreeInstance(c)
+    try:
+        assert _initialise_raw(r, c, 1) == 0, r.messages
+    finally:
+        r.slave.fmi2FreeInstance(c)
+
+
+@pytest.mark.parametrize("location", [None, b"", b"file:///tmp/fdi-no-such-folder/resources", b"file:/tmp/fdi-no-such-folder"])
+def test_missing_resources_fail_with_a_message_naming_the_models(raw, location):
+    """No location, or one naming a folder that does not exist: least_squares needs no
+    resources (instantiation succeeds), learned_stack fails at initialisation with an error
+    that says the learned models are missing (and names the folder looked in)."""
+    r = raw("FdiMitigation")
+    c = r.slave.fmi2Instantiate(b"loc", 1, r.md.guid.encode(), location, ctypes.byref(r.callbacks), 0, 0)
+    assert c, r.messages
+    try:
+        assert _initialise_raw(r, c, 1) == fmi2Error
+        text = "\n".join(errors(r))
+        assert "learned models" in text, r.messages
+        if location and b"no-such-folder" in location:
+            assert "fdi-no-such-folder" in text, r.messages
+    finally:
+        r.slave.fmi2FreeInstance(c)
+    # The same location is fine for least_squares.
+    c = r.slave.fmi2Instantiate(b"loc", 1, r.md.guid.encode(), location, ctypes.byref(r.callbacks), 0, 0)
+    assert c and _initialise_raw(r, c, 0) == 0, r.messages
+    r.slave.fmi2FreeInstance(c)
 
 
 def test_model_exchange_is_refused(raw):
@@ -269,8 +316,55 @@ def test_unsupported_functions_answer_error(raw):
     assert any("not supported" in msg for msg in errors(m))
 
 
-def test_free_after_error_and_double_calls_do_not_crash(raw):
-    m = raw("FdiMitigation").instantiate()
+DOUBLE_CALLS = r"""
+import ctypes, sys
+so, guid = sys.argv[1], sys.argv[2].encode()
+lib = ctypes.CDLL(so)
+lib.fmi2Instantiate.restype = ctypes.c_void_p
+lib.fmi2Instantiate.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p, ctypes.c_void_p, ctypes.c_int, ctypes.c_int]
+for f in ("fmi2FreeInstance", "fmi2Terminate", "fmi2Reset", "fmi2EnterInitializationMode", "fmi2ExitInitializationMode"):
+    getattr(lib, f).argtypes = [ctypes.c_void_p]
+lib.fmi2SetupExperiment.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_double, ctypes.c_double, ctypes.c_int, ctypes.c_double]
+lib.fmi2DoStep.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int]
+out = []
+c = lib.fmi2Instantiate(b"twice", 1, guid, None, None, 0, 0)
+assert c
+out.append(lib.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0))
+out.append(lib.fmi2EnterInitializationMode(c))
+out.append(lib.fmi2EnterInitializationMode(c))  # twice: a call-sequence error
+out.append(lib.fmi2Reset(c))
+out.append(lib.fmi2Reset(c))  # twice: fine
+out.append(lib.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0))
+out.append(lib.fmi2EnterInitializationMode(c))
+out.append(lib.fmi2ExitInitializationMode(c))
+out.append(lib.fmi2ExitInitializationMode(c))  # twice: a call-sequence error
+c2 = lib.fmi2Instantiate(b"twice2", 1, guid, None, None, 0, 0)
+lib.fmi2SetupExperiment(c2, 0, 0.0, 0.0, 0, 0.0)
+lib.fmi2EnterInitializationMode(c2)
+lib.fmi2ExitInitializationMode(c2)
+out.append(lib.fmi2DoStep(c2, 0.0, 0.05, 1))
+out.append(lib.fmi2Terminate(c2))
+out.append(lib.fmi2Terminate(c2))  # twice
+out.append(lib.fmi2DoStep(c2, 0.05, 0.05, 1))  # after terminate: an error
+lib.fmi2FreeInstance(c)
+lib.fmi2FreeInstance(c)  # twice on the same handle
+lib.fmi2FreeInstance(c2)
+lib.fmi2FreeInstance(c2)
+lib.fmi2FreeInstance(None)
+c3 = lib.fmi2Instantiate(b"after", 1, guid, None, None, 0, 0)  # the library still works
+assert c3
+lib.fmi2FreeInstance(c3)
+print(" ".join(map(str, out)))
+"""
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_free_after_error_and_double_calls_do_not_crash(raw, name):
+    """After an error only reset and free remain; double calls (enter/exit initialisation,
+    reset, terminate twice, fmi2FreeInstance twice on the same handle, free of NULL) never
+    crash and never go Fatal. The double free runs in a child process, so a crash is a
+    failure here and not the end of pytest."""
+    m = raw(name).instantiate()
     with pytest.raises(FMICallException):
         m.slave.exitInitializationMode()
     # In Error state only getters, reset and free remain allowed.
@@ -279,3 +373,10 @@ def test_free_after_error_and_double_calls_do_not_crash(raw):
     m.slave.reset()
     m.initialize()
     m.slave.doStep(0.0, 0.05)
+    so = os.path.join(m.dir, "binaries", "linux64", name + ".so")
+    p = subprocess.run([sys.executable, "-c", DOUBLE_CALLS, so, m.md.guid], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0, f"rc {p.returncode}: {p.stderr[-2000:]}"
+    (setup, enter, enter2, reset, reset2, setup2, enter3, exit_, exit2, step, term, term2, step_after) = map(int, p.stdout.split())
+    assert (setup, enter, reset, reset2, setup2, enter3, exit_, step, term) == (0,) * 9
+    assert enter2 == fmi2Error and exit2 == fmi2Error and step_after == fmi2Error
+    assert term2 in (0, fmi2Error)  # a second terminate: harmless either way, never Fatal

@@ -78,15 +78,30 @@ def test_without_resources_the_stack_is_refused_with_a_message(raw):
     assert any("learned models" in e and "no resource location" in e for e in errors(r)), r.messages
 
 
-def test_a_changed_model_file_fails_the_instantiation(raw):
-    r = raw("FdiMitigation")
-    path = os.path.join(r.dir, "resources", "models", "onnx", "gru.onnx")
-    with open(path, "ab") as f:
-        f.write(b"\0")
-    with pytest.raises(Exception):
-        r.instantiate()
+def test_a_changed_model_file_fails_only_the_learned_forecasters(raw):
+    """A model file that no longer matches its sha256 makes every learned forecaster refuse
+    to initialise with a message naming the file; least_squares, which needs no model,
+    still runs on the same damaged resources."""
+    def damaged():
+        r = raw("FdiMitigation")
+        path = os.path.join(r.dir, "resources", "models", "onnx", "gru.onnx")
+        with open(path, "ab") as f:
+            f.write(b"\0")
+        return r.instantiate()
+
+    r = damaged()
+    r.slave.setupExperiment(startTime=0.0)
+    r.slave.setInteger([r.vr["forecaster"]], [1])
+    r.slave.enterInitializationMode()
+    with pytest.raises(FMICallException):
+        r.slave.exitInitializationMode()
     text = r.text()
     assert "gru.onnx" in text and "sha256" in text, r.messages
+
+    ok = damaged().initialize(parameters={"forecaster": 0})
+    ok.slave.setReal([ok.vr["y_measured"]], [1.0])
+    ok.slave.doStep(0.0, 0.05)
+    assert ok.slave.getReal([ok.vr["y_corrected"]]) == [1.0]
 
 
 def test_models_are_read_once_at_instantiation_never_per_step(raw):

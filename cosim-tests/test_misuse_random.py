@@ -10,6 +10,7 @@ from fmpy.fmi1 import FMICallException
 
 from conftest import NAMES
 
+ERROR = 3
 FATAL = 4
 
 
@@ -37,7 +38,14 @@ def random_calls(r, rnd, n):
         if state[0] is not None:
             blob = s.serializeFMUstate(state[0])
             cut = rnd.choice([len(blob), len(blob) // 2, 3])
-            s.deSerializeFMUstate(blob[:cut])
+            try:
+                s.deSerializeFMUstate(blob[:cut])
+            except FMICallException as e:
+                # A truncated state is refused with fmi2Error (not Discard, not Fatal).
+                assert cut == len(blob) or e.status == ERROR, f"truncated state answered {e.status}"
+                raise
+            if cut < len(blob):
+                pytest.fail(f"a state truncated to {cut} of {len(blob)} bytes was accepted")
 
     actions = [
         lambda: s.setupExperiment(startTime=rnd.choice([0.0, 1.0, float("nan")]), stopTime=rnd.choice([None, 10.0, -1.0])),

@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table in Rust by `cargo xtask model-description`; do not edit. -->
-<fmiModelDescription fmiVersion="2.0" modelName="AttackSource" guid="{c1945a7a-9601-fea9-1ce9-3795b5239150}" description="False data injection on one signal: y_attacked = y + a, with the injected a as ground truth" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AttackSource" guid="{31ec701d-3279-d8e7-0a08-fbbb101f5652}" description="False data injection on one signal: y_attacked = y + a, with the injected a as ground truth" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AttackSource" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="Hz"><BaseUnit s="-1"/></Unit>
@@ -23,10 +23,10 @@
     </SimpleType>
   </TypeDefinitions>
   <LogCategories>
-    <Category name="logEvents" description="Events of the model, e.g. an attack alarm raised or cleared"/>
-    <Category name="logStatusWarning" description="Messages with status fmi2Warning"/>
-    <Category name="logStatusError" description="Messages with status fmi2Error (always sent)"/>
-    <Category name="logStatusFatal" description="Messages with status fmi2Fatal (always sent)"/>
+    <Category name="logEvents" description="Events of the model, e.g. an attack alarm raised or cleared (with loggingOn)"/>
+    <Category name="logStatusWarning" description="Messages with status fmi2Warning (with loggingOn)"/>
+    <Category name="logStatusError" description="Messages with status fmi2Error (sent unless this category is switched off by name)"/>
+    <Category name="logStatusFatal" description="Messages with status fmi2Fatal (sent unless this category is switched off by name)"/>
     <Category name="logAll" description="All of the above"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="15" stepSize="0.05"/>
@@ -77,7 +77,7 @@
     </ScalarVariable>
     <!-- 12 -->
     <ScalarVariable name="sample_period" valueReference="11" description="Sample period of the link (noise sample index and replay recording)" causality="parameter" variability="fixed">
-      <Real start="0.05" unit="s"/>
+      <Real start="0.05" unit="s" min="0.000001"/>
     </ScalarVariable>
     <!-- 13 -->
     <ScalarVariable name="y" valueReference="20" description="The genuine signal on the link" causality="input" variability="discrete">

@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table in Rust by `cargo xtask model-description`; do not edit. -->
-<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{545d7d12-c5d2-200b-8e6f-9cd74bc42f82}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{169b3b09-c416-a86d-7abc-d0f10cc8a758}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FdiMitigation" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s"><BaseUnit s="1"/></Unit>
@@ -27,10 +27,10 @@
     </SimpleType>
   </TypeDefinitions>
   <LogCategories>
-    <Category name="logEvents" description="Events of the model, e.g. an attack alarm raised or cleared"/>
-    <Category name="logStatusWarning" description="Messages with status fmi2Warning"/>
-    <Category name="logStatusError" description="Messages with status fmi2Error (always sent)"/>
-    <Category name="logStatusFatal" description="Messages with status fmi2Fatal (always sent)"/>
+    <Category name="logEvents" description="Events of the model, e.g. an attack alarm raised or cleared (with loggingOn)"/>
+    <Category name="logStatusWarning" description="Messages with status fmi2Warning (with loggingOn)"/>
+    <Category name="logStatusError" description="Messages with status fmi2Error (sent unless this category is switched off by name)"/>
+    <Category name="logStatusFatal" description="Messages with status fmi2Fatal (sent unless this category is switched off by name)"/>
     <Category name="logAll" description="All of the above"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="15" stepSize="0.05"/>
@@ -41,7 +41,7 @@
     </ScalarVariable>
     <!-- 2 -->
     <ScalarVariable name="sample_period" valueReference="1" description="Sampling period Ts of the measured signal: one sample per period" causality="parameter" variability="fixed">
-      <Real start="0.05" unit="s"/>
+      <Real start="0.05" unit="s" min="0.000001"/>
     </ScalarVariable>
     <!-- 3 -->
     <ScalarVariable name="ar_order" valueReference="2" description="Order p of the least-squares AR forecaster (on increments)" causality="parameter" variability="fixed">

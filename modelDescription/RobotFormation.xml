@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table in Rust by `cargo xtask model-description`; do not edit. -->
-<fmiModelDescription fmiVersion="2.0" modelName="RobotFormation" guid="{5b05777d-9e93-99fd-3e59-c4d6201e6ad6}" description="Four differential-drive robots in leader-follower formation (distributed consensus), with position sensors, wheel odometry and every sensor and neighbour link as an input" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="RobotFormation" guid="{cb31deff-2f1d-3b9b-cfac-2692c27d7ae4}" description="Four differential-drive robots in leader-follower formation (distributed consensus), with position sensors, wheel odometry and every sensor and neighbour link as an input" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="RobotFormation" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1/s"><BaseUnit s="-1"/></Unit>
@@ -13,10 +13,10 @@
     <Unit name="s"><BaseUnit s="1"/></Unit>
   </UnitDefinitions>
   <LogCategories>
-    <Category name="logEvents" description="Events of the model, e.g. an attack alarm raised or cleared"/>
-    <Category name="logStatusWarning" description="Messages with status fmi2Warning"/>
-    <Category name="logStatusError" description="Messages with status fmi2Error (always sent)"/>
-    <Category name="logStatusFatal" description="Messages with status fmi2Fatal (always sent)"/>
+    <Category name="logEvents" description="Events of the model, e.g. an attack alarm raised or cleared (with loggingOn)"/>
+    <Category name="logStatusWarning" description="Messages with status fmi2Warning (with loggingOn)"/>
+    <Category name="logStatusError" description="Messages with status fmi2Error (sent unless this category is switched off by name)"/>
+    <Category name="logStatusFatal" description="Messages with status fmi2Fatal (sent unless this category is switched off by name)"/>
     <Category name="logAll" description="All of the above"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="15" stepSize="0.05"/>
@@ -35,7 +35,7 @@
     </ScalarVariable>
     <!-- 4 -->
     <ScalarVariable name="sample_period" valueReference="3" description="Sampling period Ts of the controllers (Table 4.4)" causality="parameter" variability="fixed">
-      <Real start="0.05" unit="s"/>
+      <Real start="0.05" unit="s" min="0.000001"/>
     </ScalarVariable>
     <!-- 5 -->
     <ScalarVariable name="start_x" valueReference="4" description="Initial leader position, X (Table 4.4)" causality="parameter" variability="fixed">
@@ -403,107 +403,107 @@
     </ScalarVariable>
     <!-- 96 -->
     <ScalarVariable name="link[1,1].x" valueReference="1110" description="Position x of robot 1 as received by robot 1's controller (its own position sensor)" causality="input" variability="discrete">
-      <Real start="40" unit="m"/>
+      <Real start="40" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- 97 -->
     <ScalarVariable name="link[1,1].y" valueReference="1111" description="Position y of robot 1 as received by robot 1's controller (its own position sensor)" causality="input" variability="discrete">
-      <Real start="45" unit="m"/>
+      <Real start="45" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- 98 -->
     <ScalarVariable name="link[1,2].x" valueReference="1120" description="Position x of robot 1 as received by robot 2's controller (robot 1)" causality="input" variability="discrete">
-      <Real start="40" unit="m"/>
+      <Real start="40" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- 99 -->
     <ScalarVariable name="link[1,2].y" valueReference="1121" description="Position y of robot 1 as received by robot 2's controller (robot 1)" causality="input" variability="discrete">
-      <Real start="45" unit="m"/>
+      <Real start="45" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- 100 -->
     <ScalarVariable name="link[2,2].x" valueReference="1220" description="Position x of robot 2 as received by robot 2's controller (its own position sensor)" causality="input" variability="discrete">
-      <Real start="43" unit="m"/>
+      <Real start="43" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- 101 -->
     <ScalarVariable name="link[2,2].y" valueReference="1221" description="Position y of robot 2 as received by robot 2's controller (its own position sensor)" causality="input" variability="discrete">
-      <Real start="45" unit="m"/>
+      <Real start="45" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- 102 -->
     <ScalarVariable name="link[3,2].x" valueReference="1320" description="Position x of robot 3 as received by robot 2's controller (robot 3)" causality="input" variability="discrete">
-      <Real start="43" unit="m"/>
+      <Real start="43" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- 103 -->
     <ScalarVariable name="link[3,2].y" valueReference="1321" description="Position y of robot 3 as received by robot 2's controller (robot 3)" causality="input" variability="discrete">
-      <Real start="48" unit="m"/>
+      <Real start="48" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- 104 -->
     <ScalarVariable name="link[4,2].x" valueReference="1420" description="Position x of robot 4 as received by robot 2's controller (robot 4)" causality="input" variability="discrete">
-      <Real start="40" unit="m"/>
+      <Real start="40" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- 105 -->
     <ScalarVariable name="link[4,2].y" valueReference="1421" description="Position y of robot 4 as received by robot 2's controller (robot 4)" causality="input" variability="discrete">
-      <Real start="48" unit="m"/>
+      <Real start="48" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- 106 -->
     <ScalarVariable name="link[1,3].x" valueReference="1130" description="Position x of robot 1 as received by robot 3's controller (robot 1)" causality="input" variability="discrete">
-      <Real start="40" unit="m"/>
+      <Real start="40" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- 107 -->
     <ScalarVariable name="link[1,3].y" valueReference="1131" description="Position y of robot 1 as received by robot 3's controller (robot 1)" causality="input" variability="discrete">
-      <Real start="45" unit="m"/>
+      <Real start="45" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- 108 -->
     <ScalarVariable name="link[2,3].x" valueReference="1230" description="Position x of robot 2 as received by robot 3's controller (robot 2)" causality="input" variability="discrete">
-      <Real start="43" unit="m"/>
+      <Real start="43" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- 109 -->
     <ScalarVariable name="link[2,3].y" valueReference="1231" description="Position y of robot 2 as received by robot 3's controller (robot 2)" causality="input" variability="discrete">
-      <Real start="45" unit="m"/>
+      <Real start="45" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- 110 -->
     <ScalarVariable name="link[3,3].x" valueReference="1330" description="Position x of robot 3 as received by robot 3's controller (its own position sensor)" causality="input" variability="discrete">
-      <Real start="43" unit="m"/>
+      <Real start="43" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- 111 -->
     <ScalarVariable name="link[3,3].y" valueReference="1331" description="Position y of robot 3 as received by robot 3's controller (its own position sensor)" causality="input" variability="discrete">
-      <Real start="48" unit="m"/>
+      <Real start="48" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- 112 -->
     <ScalarVariable name="link[4,3].x" valueReference="1430" description="Position x of robot 4 as received by robot 3's controller (robot 4)" causality="input" variability="discrete">
-      <Real start="40" unit="m"/>
+      <Real start="40" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- 113 -->
     <ScalarVariable name="link[4,3].y" valueReference="1431" description="Position y of robot 4 as received by robot 3's controller (robot 4)" causality="input" variability="discrete">
-      <Real start="48" unit="m"/>
+      <Real start="48" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- 114 -->
     <ScalarVariable name="link[1,4].x" valueReference="1140" description="Position x of robot 1 as received by robot 4's controller (robot 1)" causality="input" variability="discrete">
-      <Real start="40" unit="m"/>
+      <Real start="40" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- 115 -->
     <ScalarVariable name="link[1,4].y" valueReference="1141" description="Position y of robot 1 as received by robot 4's controller (robot 1)" causality="input" variability="discrete">
-      <Real start="45" unit="m"/>
+      <Real start="45" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- 116 -->
     <ScalarVariable name="link[2,4].x" valueReference="1240" description="Position x of robot 2 as received by robot 4's controller (robot 2)" causality="input" variability="discrete">
-      <Real start="43" unit="m"/>
+      <Real start="43" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- 117 -->
     <ScalarVariable name="link[2,4].y" valueReference="1241" description="Position y of robot 2 as received by robot 4's controller (robot 2)" causality="input" variability="discrete">
-      <Real start="45" unit="m"/>
+      <Real start="45" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- 118 -->
     <ScalarVariable name="link[3,4].x" valueReference="1340" description="Position x of robot 3 as received by robot 4's controller (robot 3)" causality="input" variability="discrete">
-      <Real start="43" unit="m"/>
+      <Real start="43" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- 119 -->
     <ScalarVariable name="link[3,4].y" valueReference="1341" description="Position y of robot 3 as received by robot 4's controller (robot 3)" causality="input" variability="discrete">
-      <Real start="48" unit="m"/>
+      <Real start="48" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- 120 -->
     <ScalarVariable name="link[4,4].x" valueReference="1440" description="Position x of robot 4 as received by robot 4's controller (its own position sensor)" causality="input" variability="discrete">
-      <Real start="40" unit="m"/>
+      <Real start="40" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
     <!-- 121 -->
     <ScalarVariable name="link[4,4].y" valueReference="1441" description="Position y of robot 4 as received by robot 4's controller (its own position sensor)" causality="input" variability="discrete">
-      <Real start="48" unit="m"/>
+      <Real start="48" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

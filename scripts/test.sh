@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The test command: set-up, formatting, packaging, Rust tests, then the co-simulation
-# tests with fmpy against the freshly packaged FMUs in dist/.
+# The test command: set-up, formatting, packaging, Rust tests (release, then the pure-Rust
+# crates once in debug), then the co-simulation tests with fmpy and the hostile suite
+# (ctypes, each case in a child process) against the freshly packaged FMUs in dist/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -10,5 +11,7 @@ echo "== packaging FMUs into dist/"
 cargo xtask package
 echo "== cargo test"
 cargo test --release --workspace
+echo "== cargo test, debug build of the pure-Rust crates (debug_assert! and overflow checks run)"
+cargo test -p fmi-export -p plant -p fdi-pipeline
 echo "== co-simulation tests (pytest + fmpy)"
 .venv/bin/python -m pytest -q cosim-tests

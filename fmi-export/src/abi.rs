@@ -8,12 +8,15 @@
 //! freed, arrays hold the stated number of elements, strings are NUL-terminated, and one
 //! instance is not called from two threads at the same time.
 
+use std::any::TypeId;
+use std::collections::HashMap;
 use std::ffi::{c_char, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::{PoisonError, RwLock};
 
 use libc::size_t;
 
-use crate::instance::{FmiError, Instance, INSTANCE_MAGIC};
+use crate::instance::{FmiError, FmuState, Instance};
 use crate::logger::Logger;
 use crate::model::{FmuModel, InstantiateContext};
 use crate::resources::resource_path;
@@ -23,13 +26,42 @@ use crate::types::*;
 static TYPES_PLATFORM: &[u8] = b"default\0";
 static VERSION: &[u8] = b"2.0\0";
 
-/// An `fmi2FMUstate`: the serialized state, owned by Rust.
-struct FmuState {
-    magic: u64,
-    bytes: Vec<u8>,
+/// Every live instance of this library: its address, its model type and its magic. A
+/// handle is used only when it is found here, so a freed, foreign or made-up pointer is
+/// refused without being read, and a second `fmi2FreeInstance` does nothing.
+static LIVE: RwLock<Option<HashMap<usize, (TypeId, u64)>>> = RwLock::new(None);
+
+fn register<M: FmuModel>(ptr: *mut Instance<M>, magic: u64) {
+    let mut live = LIVE.write().unwrap_or_else(PoisonError::into_inner);
+    live.get_or_insert_with(HashMap::new)
+        .insert(ptr as usize, (TypeId::of::<M>(), magic));
 }
 
-const FMU_STATE_MAGIC: u64 = 0x464d_5553_5441_5445;
+/// Removes `c` from the live instances; false when it was not there.
+fn unregister<M: FmuModel>(c: fmi2Component) -> bool {
+    let mut live = LIVE.write().unwrap_or_else(PoisonError::into_inner);
+    match live.as_mut().and_then(|l| l.get(&(c as usize)).copied()) {
+        Some((ty, _)) if ty == TypeId::of::<M>() => {
+            live.as_mut().map(|l| l.remove(&(c as usize)));
+            true
+        }
+        _ => false,
+    }
+}
+
+/// The instance behind `c` when it is a live instance of `M` whose magic is intact.
+fn live_instance<M: FmuModel>(c: fmi2Component) -> Option<*mut Instance<M>> {
+    let live = LIVE.read().unwrap_or_else(PoisonError::into_inner);
+    let &(ty, magic) = live.as_ref()?.get(&(c as usize))?;
+    if ty != TypeId::of::<M>() {
+        return None;
+    }
+    let ptr = c as *mut Instance<M>;
+    // SAFETY: `c` is a live `Box<Instance<M>>` (it is registered and of type M); `magic` is
+    // its first field (`repr(C)`), read through the raw pointer before any reference exists.
+    let found = unsafe { std::ptr::addr_of!((*ptr).magic).read() };
+    (found == magic).then_some(ptr)
+}
 
 fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
     p.downcast_ref::<&str>()
@@ -47,15 +79,12 @@ unsafe fn with_instance<M: FmuModel>(
     call: Call,
     f: impl FnOnce(&mut Instance<M>) -> Result<fmi2Status, FmiError>,
 ) -> fmi2Status {
-    if c.is_null() {
+    let Some(ptr) = live_instance::<M>(c) else {
         return fmi2Status::Error;
-    }
-    // SAFETY: non-null `c` came from `instantiate::<M>` (a `Box<Instance<M>>`) and was not
-    // freed (module contract); the magic check below refuses the most common misuse.
-    let inst = unsafe { &mut *(c as *mut Instance<M>) };
-    if inst.magic != INSTANCE_MAGIC {
-        return fmi2Status::Error;
-    }
+    };
+    // SAFETY: a live instance of `M` (checked above), not used from another thread at the
+    // same time (module contract).
+    let inst = unsafe { &mut *ptr };
     let result = catch_unwind(AssertUnwindSafe(|| {
         inst.check_state(call)?;
         f(inst)
@@ -111,6 +140,20 @@ unsafe fn string<'a>(s: fmi2String) -> Option<&'a str> {
     unsafe { CStr::from_ptr(s) }.to_str().ok()
 }
 
+/// How a C string argument reads in a message: its text (lossily, when it is not UTF-8) or
+/// NULL.
+///
+/// # Safety
+/// `s` is null or NUL-terminated.
+unsafe fn describe(s: fmi2String) -> String {
+    if s.is_null() {
+        return "NULL".into();
+    }
+    // SAFETY: non-null and NUL-terminated by the caller's contract.
+    let bytes = unsafe { CStr::from_ptr(s) }.to_bytes();
+    format!("{:?}", String::from_utf8_lossy(bytes))
+}
+
 pub fn get_types_platform() -> fmi2String {
     TYPES_PLATFORM.as_ptr() as *const c_char
 }
@@ -131,19 +174,25 @@ pub unsafe fn instantiate<M: FmuModel>(
     _visible: fmi2Boolean,
     logging_on: fmi2Boolean,
 ) -> fmi2Component {
+    // SAFETY: null or a valid struct (contract above); copied, so no borrow is kept.
+    let functions = unsafe { functions.as_ref() }.copied();
+    // SAFETY: null or NUL-terminated (module contract).
+    let name_text = unsafe { describe(instance_name) };
     let result = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: null or a valid struct (contract above); copied, so no borrow is kept.
-        let functions = unsafe { functions.as_ref() }.copied();
         // SAFETY: the strings are null or NUL-terminated (module contract).
-        let (name, guid, location) = unsafe { (string(instance_name), string(guid), string(resource_location)) };
-        let logger = Logger::new(functions.as_ref(), name.unwrap_or(""), logging_on != FMI2_FALSE);
+        let (name, guid_text, location) = unsafe { (lossy(instance_name), describe(guid), lossy(resource_location)) };
+        let logger = Logger::new(
+            functions.as_ref(),
+            name.as_deref().unwrap_or(""),
+            logging_on != FMI2_FALSE,
+        );
         let fail = |message: String| {
             logger.error(&format!("fmi2Instantiate: {message}"));
             std::ptr::null_mut()
         };
         let info = M::info();
         let Some(name) = name.filter(|n| !n.is_empty()) else {
-            return fail("instanceName must be a non-empty string.".into());
+            return fail(format!("instanceName must be a non-empty string but was {name_text}."));
         };
         if fmu_type != FMI2_CO_SIMULATION {
             return fail(format!(
@@ -152,10 +201,11 @@ pub unsafe fn instantiate<M: FmuModel>(
             ));
         }
         let expected = crate::variables::guid::<M>();
-        if guid != Some(expected.as_str()) {
-            return fail(format!("Expected GUID {expected} but was {}.", guid.unwrap_or("NULL")));
+        // SAFETY: null or NUL-terminated (module contract).
+        if unsafe { string(guid) } != Some(expected.as_str()) {
+            return fail(format!("Expected GUID {expected} but was {guid_text}."));
         }
-        let resources = match resource_path(location) {
+        let resources = match resource_path(location.as_deref()) {
             Ok(p) => p,
             Err(e) if info.needs_resources => return fail(e),
             Err(e) => {
@@ -171,37 +221,61 @@ pub unsafe fn instantiate<M: FmuModel>(
             return fail(format!(
                 "{} needs its resources folder, but the resource location {:?} is not a folder.",
                 info.model_identifier,
-                location.unwrap_or("NULL")
+                location.as_deref().unwrap_or("NULL")
             ));
         }
         match Instance::<M>::new(logger, InstantiateContext { resources }) {
-            Ok(inst) => Box::into_raw(Box::new(inst)) as fmi2Component,
+            Ok(inst) => {
+                let magic = inst.magic;
+                let ptr = Box::into_raw(Box::new(inst));
+                register::<M>(ptr, magic);
+                ptr as fmi2Component
+            }
             Err(e) => {
                 // The logger moved into the failed construction; report with a fresh one.
-                let logger = Logger::new(functions.as_ref(), name, true);
+                let logger = Logger::new(functions.as_ref(), &name, true);
                 logger.error(&format!("fmi2Instantiate: {e}"));
                 std::ptr::null_mut()
             }
         }
     }));
-    result.unwrap_or(std::ptr::null_mut())
+    result.unwrap_or_else(|p| {
+        let logger = Logger::new(functions.as_ref(), "", true);
+        logger.log(
+            fmi2Status::Fatal,
+            "logStatusFatal",
+            &format!("fmi2Instantiate of {name_text}: internal error: {}", panic_message(&*p)),
+        );
+        std::ptr::null_mut()
+    })
+}
+
+/// A C string argument as text, lossily when it is not UTF-8; `None` for NULL.
+///
+/// # Safety
+/// `s` is null or NUL-terminated.
+unsafe fn lossy(s: fmi2String) -> Option<String> {
+    if s.is_null() {
+        return None;
+    }
+    // SAFETY: non-null and NUL-terminated by the caller's contract.
+    Some(String::from_utf8_lossy(unsafe { CStr::from_ptr(s) }.to_bytes()).into_owned())
 }
 
 /// # Safety
 /// Module contract.
 pub unsafe fn free_instance<M: FmuModel>(c: fmi2Component) {
-    if c.is_null() {
+    // Only a registered instance is freed, once: a second call, or a handle of another FMU,
+    // finds nothing to free. The FMU states it still owns go with it.
+    if !unregister::<M>(c) {
         return;
     }
     let _ = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: `c` is a live `Box<Instance<M>>` (module contract); the magic guards
-        // against a double free, and is cleared before the box is dropped.
+        // SAFETY: `c` was a live `Box<Instance<M>>` and nobody else can reach it any more.
         unsafe {
             let inst = c as *mut Instance<M>;
-            if (*inst).magic == INSTANCE_MAGIC {
-                (*inst).magic = 0;
-                drop(Box::from_raw(inst));
-            }
+            (*inst).magic = 0;
+            drop(Box::from_raw(inst));
         }
     }));
 }
@@ -435,40 +509,37 @@ pub unsafe fn set_string<M: FmuModel>(
     }
 }
 
-/// Stores `bytes` in `*state`, reusing an existing state object when there is one.
+/// Stores `bytes` in `*state`: into the state object already there when this instance
+/// owns it, else into a new one.
 ///
 /// # Safety
-/// `state` is non-null and `*state` is null or an `FmuState` made here.
-unsafe fn store_state(state: *mut fmi2FMUstate, bytes: Vec<u8>) -> Result<(), FmiError> {
+/// `state` is null or points to a writable `fmi2FMUstate` slot.
+unsafe fn store_state<M: FmuModel>(
+    inst: &mut Instance<M>,
+    state: *mut fmi2FMUstate,
+    bytes: Vec<u8>,
+) -> Result<(), FmiError> {
     if state.is_null() {
         return Err(FmiError::Argument("FMUstate is NULL.".into()));
     }
-    // SAFETY: `state` is non-null and points to an `fmi2FMUstate` slot (contract above).
-    unsafe {
-        let existing = (*state) as *mut FmuState;
-        if !existing.is_null() && (*existing).magic == FMU_STATE_MAGIC {
-            (*existing).bytes = bytes;
-        } else {
-            *state = Box::into_raw(Box::new(FmuState {
-                magic: FMU_STATE_MAGIC,
-                bytes,
-            })) as fmi2FMUstate;
-        }
+    // SAFETY: non-null slot (contract above); its value is only compared, not dereferenced.
+    let existing = unsafe { *state } as *const FmuState;
+    match inst.state_mut(existing) {
+        Some(s) => s.bytes = bytes,
+        // SAFETY: as above.
+        None => unsafe { *state = inst.new_state(bytes) as fmi2FMUstate },
     }
     Ok(())
 }
 
-/// # Safety
-/// `state` is null or an `FmuState` made here and not freed.
-unsafe fn state_ref<'a>(state: fmi2FMUstate) -> Result<&'a FmuState, FmiError> {
-    // SAFETY: null or a live `FmuState` (contract above).
-    match unsafe { (state as *const FmuState).as_ref() } {
-        Some(s) if s.magic == FMU_STATE_MAGIC => Ok(s),
-        Some(_) => Err(FmiError::Argument(
-            "FMUstate was not made by this FMU or was freed.".into(),
-        )),
-        None => Err(FmiError::Argument("FMUstate is NULL.".into())),
+/// The bytes of the state object `state`, if this instance owns it.
+fn state_bytes<M: FmuModel>(inst: &mut Instance<M>, state: fmi2FMUstate) -> Result<Vec<u8>, FmiError> {
+    if state.is_null() {
+        return Err(FmiError::Argument("FMUstate is NULL.".into()));
     }
+    inst.state_mut(state as *const FmuState)
+        .map(|s| s.bytes.clone())
+        .ok_or_else(|| FmiError::Argument("FMUstate was not made by this instance or was freed.".into()))
 }
 
 /// # Safety
@@ -477,7 +548,8 @@ pub unsafe fn get_fmu_state<M: FmuModel>(c: fmi2Component, state: *mut fmi2FMUst
     // SAFETY: module contract.
     unsafe {
         with_instance::<M>(c, Call::GetFmuState, |inst| {
-            store_state(state, inst.save_state()).map(|_| fmi2Status::OK)
+            let bytes = inst.save_state();
+            store_state(inst, state, bytes).map(|_| fmi2Status::OK)
         })
     }
 }
@@ -488,8 +560,8 @@ pub unsafe fn set_fmu_state<M: FmuModel>(c: fmi2Component, state: fmi2FMUstate) 
     // SAFETY: module contract.
     unsafe {
         with_instance::<M>(c, Call::SetFmuState, |inst| {
-            let s = state_ref(state)?;
-            inst.load_state(&s.bytes).map(|_| fmi2Status::OK)
+            let bytes = state_bytes(inst, state).map_err(FmiError::refused)?;
+            inst.load_state(&bytes).map(|_| fmi2Status::OK)
         })
     }
 }
@@ -499,13 +571,15 @@ pub unsafe fn set_fmu_state<M: FmuModel>(c: fmi2Component, state: fmi2FMUstate) 
 pub unsafe fn free_fmu_state<M: FmuModel>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     // SAFETY: module contract.
     unsafe {
-        with_instance::<M>(c, Call::FreeFmuState, |_| {
+        with_instance::<M>(c, Call::FreeFmuState, |inst| {
             if state.is_null() || (*state).is_null() {
                 return Ok(fmi2Status::OK);
             }
-            state_ref(*state)?;
-            let boxed = Box::from_raw(*state as *mut FmuState);
-            drop(boxed);
+            if !inst.free_state(*state as *const FmuState) {
+                return Err(FmiError::Argument(
+                    "FMUstate was not made by this instance or was freed.".into(),
+                ));
+            }
             *state = std::ptr::null_mut();
             Ok(fmi2Status::OK)
         })
@@ -521,12 +595,12 @@ pub unsafe fn serialized_fmu_state_size<M: FmuModel>(
 ) -> fmi2Status {
     // SAFETY: module contract.
     unsafe {
-        with_instance::<M>(c, Call::SerializedFmuStateSize, |_| {
-            let s = state_ref(state)?;
+        with_instance::<M>(c, Call::SerializedFmuStateSize, |inst| {
+            let bytes = state_bytes(inst, state)?;
             let size = size
                 .as_mut()
                 .ok_or_else(|| FmiError::Argument("size is NULL.".into()))?;
-            *size = s.bytes.len();
+            *size = bytes.len();
             Ok(fmi2Status::OK)
         })
     }
@@ -542,16 +616,16 @@ pub unsafe fn serialize_fmu_state<M: FmuModel>(
 ) -> fmi2Status {
     // SAFETY: module contract.
     unsafe {
-        with_instance::<M>(c, Call::SerializeFmuState, |_| {
-            let s = state_ref(state)?;
-            if size < s.bytes.len() {
+        with_instance::<M>(c, Call::SerializeFmuState, |inst| {
+            let bytes = state_bytes(inst, state)?;
+            if size < bytes.len() {
                 return Err(FmiError::Argument(format!(
                     "Expected size >= {} but was {size}.",
-                    s.bytes.len()
+                    bytes.len()
                 )));
             }
-            let out = slice_mut(out as *mut u8, s.bytes.len(), "serializedState")?;
-            out.copy_from_slice(&s.bytes);
+            let out = slice_mut(out as *mut u8, bytes.len(), "serializedState")?;
+            out.copy_from_slice(&bytes);
             Ok(fmi2Status::OK)
         })
     }
@@ -568,9 +642,12 @@ pub unsafe fn deserialize_fmu_state<M: FmuModel>(
     // SAFETY: module contract.
     unsafe {
         with_instance::<M>(c, Call::DeSerializeFmuState, |inst| {
-            let bytes = slice(bytes as *const u8, size, "serializedState")?;
+            // Nothing here changes the instance before it succeeds: every error is a refusal.
+            let bytes = slice(bytes as *const u8, size, "serializedState").map_err(FmiError::refused)?;
             inst.check_state_bytes(bytes)?;
-            store_state(state, bytes.to_vec()).map(|_| fmi2Status::OK)
+            store_state(inst, state, bytes.to_vec())
+                .map(|_| fmi2Status::OK)
+                .map_err(FmiError::refused)
         })
     }
 }
@@ -665,8 +742,10 @@ pub fn real_status<M: FmuModel>(inst: &Instance<M>, kind: fmi2StatusKind) -> Opt
     (kind == FMI2_LAST_SUCCESSFUL_TIME).then(|| inst.time())
 }
 
-pub fn boolean_status<M: FmuModel>(inst: &Instance<M>, kind: fmi2StatusKind) -> Option<fmi2Boolean> {
-    (kind == FMI2_TERMINATED).then(|| if inst.is_terminated() { FMI2_TRUE } else { FMI2_FALSE })
+/// `fmi2Terminated` asks whether the slave wants the simulation to end (FMI 2.0 §4.2.3):
+/// these models never do.
+pub fn boolean_status<M: FmuModel>(_: &Instance<M>, kind: fmi2StatusKind) -> Option<fmi2Boolean> {
+    (kind == FMI2_TERMINATED).then_some(FMI2_FALSE)
 }
 
 pub fn no_status<M: FmuModel, T>(_: &Instance<M>, _: fmi2StatusKind) -> Option<T> {

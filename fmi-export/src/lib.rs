@@ -11,21 +11,21 @@
 //! can live in one process and be driven from several threads.
 
 pub mod abi;
+pub mod clock;
 pub mod instance;
 pub mod logger;
 pub mod model;
 pub mod resources;
-pub mod snapshot;
 pub mod state;
 pub mod types;
 pub mod variables;
 pub mod xml;
 
+pub use clock::{samples_until, MAX_SAMPLES_PER_STEP, MIN_SAMPLE_PERIOD};
 pub use model::{
     Causality, DefaultExperiment, EnumerationType, Experiment, FmuModel, InstantiateContext, Log, ModelError,
     ModelInfo, VarType, Variability, Variable, TIME_VR,
 };
-pub use snapshot::{SnapshotReader, SnapshotWriter};
 
 /// Exports the complete FMI 2.0 common and Co-Simulation API for one model type, under
 /// the standard's C names. Invoke once, at the root of a `cdylib` crate.

@@ -4,7 +4,8 @@
 use std::fmt;
 use std::path::PathBuf;
 
-use crate::snapshot::{SnapshotReader, SnapshotWriter};
+use serde::de::DeserializeOwned;
+use serde::Serialize;
 
 /// Value reference of the independent variable `time`, answered by the layer itself.
 pub const TIME_VR: u32 = 0;
@@ -406,7 +407,21 @@ pub trait FmuModel: Sized + Send + 'static {
     /// Advances from `t` to `t + h`.
     fn do_step(&mut self, t: f64, h: f64, log: &dyn Log) -> Result<(), ModelError>;
 
-    /// Writes everything that `load` needs to continue bit-identically.
-    fn save(&self, w: &mut SnapshotWriter);
-    fn load(&mut self, r: &mut SnapshotReader<'_>) -> Result<(), ModelError>;
+    /// Version of the encoding of [`FmuModel::Dynamic`], written into every FMU state; raise
+    /// it whenever that type changes, so that an older state is refused with a message.
+    const STATE_VERSION: u32;
+
+    /// What the model computed since initialisation: everything an FMU state carries beyond
+    /// the values of the parameters and inputs, which the layer saves itself and restores
+    /// through the same checks as `fmi2Set*`. Encoded by serde (postcard), never by hand.
+    type Dynamic: Serialize + DeserializeOwned;
+
+    /// `None` before [`FmuModel::exit_initialization_mode`].
+    fn dynamic(&self) -> Option<Self::Dynamic>;
+
+    /// Takes a decoded state. Called on a fresh model whose parameters and inputs were set
+    /// through the checked setters and that was initialised from them, so its buffers are
+    /// sized by checked parameters: `restore` checks `state` against them (lengths, ranges,
+    /// finite values) and refuses what does not fit.
+    fn restore(&mut self, state: Self::Dynamic) -> Result<(), ModelError>;
 }

@@ -40,8 +40,8 @@ pub const FMI2_PENDING_STATUS: fmi2StatusKind = 1;
 pub const FMI2_LAST_SUCCESSFUL_TIME: fmi2StatusKind = 2;
 pub const FMI2_TERMINATED: fmi2StatusKind = 3;
 
-/// `fmi2CallbackLogger`: variadic in C. The message is passed as the format string with
-/// every `%` doubled, because some importers (fmpy among them) print it without
+/// `fmi2CallbackLogger`: variadic in C. The message is passed as the format string with no
+/// `%` in it (see `logger`), because some importers (fmpy among them) print it without
 /// formatting and others run it through `vsnprintf`.
 pub type fmi2CallbackLogger =
     Option<unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, c_int, fmi2String, fmi2String, ...)>;

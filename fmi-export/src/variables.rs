@@ -110,6 +110,12 @@ pub fn guid<M: FmuModel>() -> String {
     )
 }
 
+/// The magic number every live instance of `M` carries: derived from the GUID, so the
+/// instances of different FMUs (and of different versions of one) never share it.
+pub fn instance_magic<M: FmuModel>() -> u64 {
+    fnv1a64(guid::<M>().as_bytes(), 0x9e37_79b9_7f4a_7c15) | 1
+}
+
 fn fnv1a64(bytes: &[u8], seed: u64) -> u64 {
     bytes
         .iter()

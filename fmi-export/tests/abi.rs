@@ -7,10 +7,7 @@ use std::ptr;
 
 use fmi_export::abi;
 use fmi_export::types::{fmi2Status, FMI2_CO_SIMULATION, FMI2_FALSE, FMI2_TRUE};
-use fmi_export::{
-    DefaultExperiment, Experiment, FmuModel, InstantiateContext, Log, ModelError, ModelInfo, SnapshotReader,
-    SnapshotWriter, Variable,
-};
+use fmi_export::{DefaultExperiment, Experiment, FmuModel, InstantiateContext, Log, ModelError, ModelInfo, Variable};
 
 struct Fragile {
     x: f64,
@@ -51,11 +48,12 @@ impl FmuModel for Fragile {
         assert!(self.x >= 0.0, "x must not be negative");
         Ok(())
     }
-    fn save(&self, w: &mut SnapshotWriter) {
-        w.f64(self.x);
+    const STATE_VERSION: u32 = 1;
+    type Dynamic = ();
+    fn dynamic(&self) -> Option<()> {
+        Some(())
     }
-    fn load(&mut self, r: &mut SnapshotReader<'_>) -> Result<(), ModelError> {
-        self.x = r.f64()?;
+    fn restore(&mut self, _: ()) -> Result<(), ModelError> {
         Ok(())
     }
 }

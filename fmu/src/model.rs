@@ -32,13 +32,13 @@ use std::sync::{Arc, OnceLock};
 
 use fdi_models::{ModelFiles, ModelStack, StackForecaster};
 use fdi_pipeline::estimator::{
-    model_index, Cusum, DegradedPolicy, Evaluation, GateState, LevelShift, Mitigator, MitigatorConfig, MitigatorState,
-    Mode, Sample,
+    model_index, DegradedPolicy, Evaluation, LevelShift, Mitigator, MitigatorConfig, MitigatorState, Mode,
 };
 use fmi_export::{
-    DefaultExperiment, EnumerationType, Experiment, FmuModel, InstantiateContext, Log, ModelError, ModelInfo,
-    SnapshotReader, SnapshotWriter, Variable,
+    DefaultExperiment, EnumerationType, Experiment, FmuModel, InstantiateContext, Log, ModelError, ModelInfo, Variable,
+    MIN_SAMPLE_PERIOD,
 };
+use serde::{Deserialize, Serialize};
 
 pub mod vr {
     pub const SAMPLE_PERIOD: u32 = 1;
@@ -128,8 +128,19 @@ pub struct FdiMitigation {
     last_alarm: bool,
 }
 
+/// What an FMU state carries beyond the parameters and the inputs.
+#[derive(Serialize, Deserialize)]
+pub struct Dynamic {
+    t0: f64,
+    time: f64,
+    k: u64,
+    current: Outputs,
+    last_alarm: bool,
+    mitigator: MitigatorState,
+}
+
 /// The values of the signal outputs.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 struct Outputs {
     y_corrected: f64,
     attack_estimate: f64,
@@ -265,13 +276,17 @@ fn read_models(resources: Option<&std::path::Path>) -> Result<Result<Arc<Models>
             fdi_models::stack::CONFIG_FILE
         )));
     }
-    // Present but unusable (a changed file, a bad config) fails the instantiation.
-    let files =
-        ModelFiles::read(&dir).map_err(|e| ModelError::Failed(format!("Cannot load the learned models: {e}.")))?;
-    Ok(Ok(Arc::new(Models {
-        files,
-        stack: OnceLock::new(),
-    })))
+    // Present but unusable (a changed or missing file, a bad config, a path outside the
+    // folder): only the learned forecasters need them, so `least_squares` still runs and a
+    // learned forecaster fails its initialisation with this message.
+    Ok(ModelFiles::read(&dir)
+        .map(|files| {
+            Arc::new(Models {
+                files,
+                stack: OnceLock::new(),
+            })
+        })
+        .map_err(|e| format!("Cannot load the learned models: {e}")))
 }
 
 impl FmuModel for FdiMitigation {
@@ -299,7 +314,7 @@ impl FmuModel for FdiMitigation {
         let d = MitigatorConfig::default();
         let signal = &[vr::Y_MEASURED, vr::AUX_RATE];
         vec![
-            Variable::real_parameter("sample_period", vr::SAMPLE_PERIOD, 0.05, "s", "Sampling period Ts of the measured signal: one sample per period"),
+            Variable::real_parameter("sample_period", vr::SAMPLE_PERIOD, 0.05, "s", "Sampling period Ts of the measured signal: one sample per period").real_range(Some(MIN_SAMPLE_PERIOD), None),
             Variable::integer_parameter("ar_order", vr::AR_ORDER, d.ar.order as i32, "Order p of the least-squares AR forecaster (on increments)").integer_range(Some(0), Some(fdi_pipeline::estimator::MAX_ORDER as i32)),
             Variable::integer_parameter("window", vr::WINDOW, d.ar.window as i32, "Rows of trusted history the forecaster is fitted on (the paper's window k)").integer_range(Some(1), Some(100_000)),
             Variable::boolean_parameter("use_aux_rate", vr::USE_AUX_RATE, d.ar.use_aux, "Dead-reckon with aux_rate (the rate of the measured quantity from an independent source, e.g. wheel odometry) and enable the drift test"),
@@ -505,11 +520,12 @@ impl FmuModel for FdiMitigation {
 
     fn do_step(&mut self, t: f64, h: f64, log: &dyn Log) -> Result<(), ModelError> {
         let ts = self.sample_period;
+        let n = fmi_export::samples_until(self.t0, self.k, ts, t + h)?;
         let m = self
             .mitigator
             .as_mut()
             .ok_or_else(|| ModelError::Failed("not initialised".into()))?;
-        while self.t0 + self.k as f64 * ts < t + h - 1e-9 * ts {
+        for _ in 0..n {
             let e = m.evaluate(self.y, self.aux);
             m.commit(&e, self.y, self.aux);
             self.current = Outputs::from(&e);
@@ -531,194 +547,41 @@ impl FmuModel for FdiMitigation {
         Ok(())
     }
 
-    fn save(&self, w: &mut SnapshotWriter) {
-        let c = &self.cfg;
-        w.f64(self.sample_period);
-        w.f64(self.max_mitigation);
-        w.f64(self.max_dead_reckoning);
-        w.i32(self.policy_code());
-        w.f64(self.cfg.rate_limit);
-        w.usize(self.cfg.trend_window);
-        w.i32(self.level_shift_code());
-        for n in [c.ar.order, c.ar.window, c.gate.clear_samples, c.warmup, c.drift_window] {
-            w.usize(n);
-        }
-        w.bool(c.ar.use_aux);
-        w.i32(self.mode_code());
-        w.i32(self.forecaster);
-        for x in [
-            c.gate.drift,
-            c.gate.threshold,
-            c.gate.jump,
-            c.gate.clear,
-            c.gate.drift_horizon,
-            c.gate.sigma_floor,
-        ] {
-            w.f64(x);
-        }
-        for x in [self.y, self.aux, self.t0, self.time] {
-            w.f64(x);
-        }
-        w.u64(self.k);
-        w.bool(self.last_alarm);
-        let o = &self.current;
-        for x in [o.y_corrected, o.attack_estimate, o.score] {
-            w.f64(x);
-        }
-        w.bool(o.alarm);
-        w.i32(o.status);
-        w.bool(self.mitigator.is_some());
-        if let Some(m) = &self.mitigator {
-            let s = m.export_state();
-            w.usize(s.history.len());
-            for x in &s.history {
-                w.f64(x.z);
-                w.f64(x.u);
-                w.bool(x.measured);
-                w.f64(x.raw);
-            }
-            w.f64s(&s.coef);
-            w.f64(s.sigma);
-            w.bool(s.fitted);
-            let g = s.gate;
-            w.bool(g.alarm);
-            w.bool(g.evidence);
-            w.bool(g.degraded);
-            w.usize(g.free_len);
-            w.f64(g.slope);
-            for x in [g.step.pos, g.step.neg, g.drift.pos, g.drift.neg] {
-                w.f64(x);
-            }
-            for n in [g.step.run, g.alarm_len, g.clear_count, g.drift.run] {
-                w.usize(n);
-            }
-            w.u64(s.samples);
-            w.f64(s.drift_var);
-            w.u64(s.drift_count);
-            w.f64(s.resid_var);
-            w.u64(s.resid_count);
-            w.f64(s.slope_memory);
-            w.usize(s.probation);
-            w.bool(s.forecaster.is_some());
-            w.f64s(s.forecaster.as_deref().unwrap_or(&[]));
-        }
+    const STATE_VERSION: u32 = 1;
+    type Dynamic = Dynamic;
+
+    fn dynamic(&self) -> Option<Dynamic> {
+        self.mitigator.as_ref().map(|m| Dynamic {
+            t0: self.t0,
+            time: self.time,
+            k: self.k,
+            current: self.current,
+            last_alarm: self.last_alarm,
+            mitigator: m.export_state(),
+        })
     }
 
-    fn load(&mut self, r: &mut SnapshotReader<'_>) -> Result<(), ModelError> {
-        self.sample_period = r.f64()?;
-        self.max_mitigation = r.f64()?;
-        self.max_dead_reckoning = r.f64()?;
-        let policy = r.i32()?;
-        self.cfg.rate_limit = r.f64()?;
-        self.cfg.trend_window = r.usize()?;
-        self.cfg.level_shift = if r.i32()? == 1 {
-            LevelShift::Remove
-        } else {
-            LevelShift::Accept
-        };
-        self.cfg.max_alarm = self.samples_of(self.max_mitigation);
-        self.cfg.max_alarm_aux = self.samples_of(self.max_dead_reckoning);
-        let c = &mut self.cfg;
-        c.ar.rate_gain = self.sample_period;
-        c.degraded_policy = if policy == 1 {
-            DegradedPolicy::Hold
-        } else {
-            DegradedPolicy::PassThrough
-        };
-        c.ar.order = r.usize()?;
-        c.ar.window = r.usize()?;
-        c.gate.clear_samples = r.usize()?;
-        c.warmup = r.usize()?;
-        c.drift_window = r.usize()?;
-        c.ar.use_aux = r.bool()?;
-        c.mode = if r.i32()? == 1 { Mode::Paper } else { Mode::Gated };
-        self.forecaster = r.i32()?;
-        for x in [
-            &mut c.gate.drift,
-            &mut c.gate.threshold,
-            &mut c.gate.jump,
-            &mut c.gate.clear,
-            &mut c.gate.drift_horizon,
-            &mut c.gate.sigma_floor,
-        ] {
-            *x = r.f64()?;
+    fn restore(&mut self, d: Dynamic) -> Result<(), ModelError> {
+        let o = &d.current;
+        let finite = [d.t0, d.time, o.y_corrected, o.attack_estimate, o.score]
+            .iter()
+            .all(|x| x.is_finite());
+        if !finite || !(0..=3).contains(&o.status) {
+            return Err(ModelError::BadState(
+                "the clock or the outputs hold a non-finite value or an unknown status".into(),
+            ));
         }
-        for x in [&mut self.y, &mut self.aux, &mut self.t0, &mut self.time] {
-            *x = r.f64()?;
-        }
-        self.k = r.u64()?;
-        self.last_alarm = r.bool()?;
-        self.current = Outputs {
-            y_corrected: r.f64()?,
-            attack_estimate: r.f64()?,
-            score: r.f64()?,
-            alarm: r.bool()?,
-            status: r.i32()?,
-        };
-        self.mitigator = None;
-        if r.bool()? {
-            let n = r.usize()?;
-            let mut history = Vec::with_capacity(n.min(r.remaining()));
-            for _ in 0..n {
-                history.push(Sample {
-                    z: r.f64()?,
-                    u: r.f64()?,
-                    measured: r.bool()?,
-                    raw: r.f64()?,
-                });
-            }
-            let coef = r.f64s()?;
-            let sigma = r.f64()?;
-            let fitted = r.bool()?;
-            let alarm = r.bool()?;
-            let (evidence, degraded, free_len, slope) = (r.bool()?, r.bool()?, r.usize()?, r.f64()?);
-            let (g_pos, g_neg, d_pos, d_neg) = (r.f64()?, r.f64()?, r.f64()?, r.f64()?);
-            let (run, alarm_len, clear_count, d_run) = (r.usize()?, r.usize()?, r.usize()?, r.usize()?);
-            let gate = GateState {
-                alarm,
-                evidence,
-                degraded,
-                free_len,
-                slope,
-                step: Cusum {
-                    pos: g_pos,
-                    neg: g_neg,
-                    run,
-                },
-                drift: Cusum {
-                    pos: d_pos,
-                    neg: d_neg,
-                    run: d_run,
-                },
-                alarm_len,
-                clear_count,
-            };
-            let samples = r.u64()?;
-            let (drift_var, drift_count) = (r.f64()?, r.u64()?);
-            let (resid_var, resid_count) = (r.f64()?, r.u64()?);
-            let slope_memory = r.f64()?;
-            let probation = r.usize()?;
-            let has_forecaster = r.bool()?;
-            let forecaster_state = r.f64s()?;
-            let mut m = self.build_mitigator().map_err(ModelError::BadState)?;
-            m.import_state(&MitigatorState {
-                history,
-                coef,
-                sigma,
-                fitted,
-                gate,
-                samples,
-                drift_var,
-                drift_count,
-                resid_var,
-                resid_count,
-                slope_memory,
-                probation,
-                forecaster: has_forecaster.then_some(forecaster_state),
-            })
+        let m = self
+            .mitigator
+            .as_mut()
+            .ok_or_else(|| ModelError::BadState("not initialised".into()))?;
+        m.import_state(&d.mitigator)
             .map_err(|e| ModelError::BadState(e.to_string()))?;
-            self.mitigator = Some(m);
-        }
+        self.t0 = d.t0;
+        self.time = d.time;
+        self.k = d.k;
+        self.current = d.current;
+        self.last_alarm = d.last_alarm;
         Ok(())
     }
 }

@@ -14,9 +14,10 @@
 use std::f64::consts::TAU;
 
 use fmi_export::{
-    DefaultExperiment, EnumerationType, Experiment, FmuModel, InstantiateContext, Log, ModelError, ModelInfo,
-    SnapshotReader, SnapshotWriter, Variable,
+    DefaultExperiment, EnumerationType, Experiment, FmuModel, InstantiateContext, Log, ModelError, ModelInfo, Variable,
+    MAX_SAMPLES_PER_STEP, MIN_SAMPLE_PERIOD,
 };
+use serde::{Deserialize, Serialize};
 
 use crate::noise::{gaussian_at, uniform_at};
 
@@ -95,11 +96,24 @@ struct Params {
     sample_period: f64,
 }
 
+/// The most samples the replay buffer holds (8 MB): `replay_delay / sample_period` beyond
+/// it is refused at initialisation.
+pub const MAX_REPLAY_SAMPLES: u64 = 1_000_000;
+
+/// What an FMU state carries beyond the parameters and the input.
+#[derive(Serialize, Deserialize)]
+pub struct Dynamic {
+    time: f64,
+    history: Vec<f64>,
+    recorded: u64,
+}
+
 pub struct AttackSource {
     p: Params,
     y: f64,
     time: f64,
-    /// Replay ring buffer of past inputs, one per sample period (sized at initialisation).
+    /// Replay ring buffer of past inputs, one per sample period (sized at initialisation;
+    /// one element unless the kind is replay).
     history: Vec<f64>,
     recorded: u64,
 }
@@ -230,7 +244,8 @@ impl FmuModel for AttackSource {
                 0.05,
                 "s",
                 "Sample period of the link (noise sample index and replay recording)",
-            ),
+            )
+            .real_range(Some(MIN_SAMPLE_PERIOD), None),
             Variable::real_input("y", vr::Y, 0.0, "m", "The genuine signal on the link"),
             Variable::real_output("y_attacked", vr::Y_ATTACKED, "m", "The signal as it arrives: y + a")
                 .depends_on(&[vr::Y]),
@@ -327,8 +342,22 @@ impl FmuModel for AttackSource {
             ));
         }
         self.time = experiment.start_time;
-        let lag = (self.p.replay_delay / self.p.sample_period).round() as usize;
-        self.history = vec![0.0; lag + 1];
+        let lag = (self.p.replay_delay / self.p.sample_period).round();
+        if self.p.kind == Kind::Replay && lag > MAX_REPLAY_SAMPLES as f64 {
+            return Err(ModelError::invalid(
+                "replay_delay",
+                self.p.replay_delay,
+                format!(
+                    "replay_delay / sample_period = {lag:.3e} samples; the replay buffer holds at most {MAX_REPLAY_SAMPLES}"
+                ),
+            ));
+        }
+        let len = if self.p.kind == Kind::Replay {
+            lag as usize + 1
+        } else {
+            1
+        };
+        self.history = vec![0.0; len];
         self.recorded = 0;
         Ok(())
     }
@@ -336,64 +365,54 @@ impl FmuModel for AttackSource {
     fn do_step(&mut self, t: f64, h: f64, _log: &dyn Log) -> Result<(), ModelError> {
         // The input at this communication point is held over the step: one recorded sample
         // per sample period it spans (at least one).
+        let span = h / self.p.sample_period;
+        if span > MAX_SAMPLES_PER_STEP as f64 {
+            return Err(ModelError::Failed(format!(
+                "The step of {h} s spans {span:.3e} sample periods of {} s; at most {MAX_SAMPLES_PER_STEP} are processed in one fmi2DoStep (take smaller steps).",
+                self.p.sample_period
+            )));
+        }
         let n = self.history.len() as u64;
-        let samples = ((h / self.p.sample_period).round() as u64).max(1);
-        for _ in 0..samples {
-            self.history[(self.recorded % n) as usize] = self.y;
+        let samples = (span.round() as u64).max(1);
+        // A lost (non-finite) sample is not recorded: the replay carries the last finite one.
+        let y = if self.y.is_finite() || self.recorded == 0 {
+            self.y
+        } else {
+            self.history[((self.recorded - 1) % n) as usize]
+        };
+        let y = if y.is_finite() { y } else { 0.0 };
+        for _ in 0..samples.min(n) {
+            self.history[(self.recorded % n) as usize] = y;
             self.recorded += 1;
         }
+        self.recorded += samples.saturating_sub(n);
         self.time = t + h;
         Ok(())
     }
 
-    fn save(&self, w: &mut SnapshotWriter) {
-        let p = &self.p;
-        w.i32(p.kind as i32);
-        for x in [
-            p.amplitude,
-            p.f0,
-            p.f1,
-            p.t_start,
-            p.t_stop,
-            p.ramp_rate,
-            p.replay_delay,
-            p.sample_period,
-        ] {
-            w.f64(x);
-        }
-        w.i32(p.seed);
-        w.i32(p.components);
-        w.f64(self.y);
-        w.f64(self.time);
-        w.f64s(&self.history);
-        w.u64(self.recorded);
+    const STATE_VERSION: u32 = 1;
+    type Dynamic = Dynamic;
+
+    fn dynamic(&self) -> Option<Dynamic> {
+        (!self.history.is_empty()).then(|| Dynamic {
+            time: self.time,
+            history: self.history.clone(),
+            recorded: self.recorded,
+        })
     }
 
-    fn load(&mut self, r: &mut SnapshotReader<'_>) -> Result<(), ModelError> {
-        self.set_integer(vr::KIND, r.i32()?)
-            .map_err(|e| ModelError::BadState(e.to_string()))?;
-        let p = &mut self.p;
-        for x in [
-            &mut p.amplitude,
-            &mut p.f0,
-            &mut p.f1,
-            &mut p.t_start,
-            &mut p.t_stop,
-            &mut p.ramp_rate,
-            &mut p.replay_delay,
-            &mut p.sample_period,
-        ] {
-            *x = r.f64()?;
+    fn restore(&mut self, d: Dynamic) -> Result<(), ModelError> {
+        if d.history.len() != self.history.len() || !d.time.is_finite() || d.history.iter().any(|x| !x.is_finite()) {
+            return Err(ModelError::BadState(format!(
+                "a replay buffer of {} samples at t = {} for a configuration of {}",
+                d.history.len(),
+                d.time,
+                self.history.len()
+            )));
         }
-        p.seed = r.i32()?;
-        p.components = r.i32()?;
-        self.y = r.f64()?;
-        self.time = r.f64()?;
-        self.history = r.f64s()?;
-        if self.history.is_empty() {
-            return Err(ModelError::BadState("empty replay buffer".into()));
-        }
-        self.recorded = r.u64()?;
+        self.time = d.time;
+        self.history = d.history;
+        self.recorded = d.recorded;
         Ok(())
     }
 }

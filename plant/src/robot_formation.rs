@@ -73,9 +73,10 @@
 use std::f64::consts::PI;
 
 use fmi_export::{
-    DefaultExperiment, Experiment, FmuModel, InstantiateContext, Log, ModelError, ModelInfo, SnapshotReader,
-    SnapshotWriter, Variable,
+    DefaultExperiment, Experiment, FmuModel, InstantiateContext, Log, ModelError, ModelInfo, Variable,
+    MIN_SAMPLE_PERIOD,
 };
+use serde::{Deserialize, Serialize};
 
 use crate::noise::gaussian_at;
 
@@ -217,8 +218,8 @@ struct Route {
 }
 
 /// Where the reference is on a route (routes 1–5).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-struct RouteState {
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct RouteState {
     /// Current leg, from waypoint `leg` to `leg + 1`.
     leg: usize,
     /// Distance along it.
@@ -439,8 +440,8 @@ struct Params {
     waypoints: [[f64; 4]; CUSTOM_WAYPOINTS],
 }
 
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-struct Robot {
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Robot {
     x: f64,
     y: f64,
     theta: f64,
@@ -450,6 +451,19 @@ struct Robot {
     r: [f64; 2],
     /// Integral state of the consensus (followers only).
     w: [f64; 2],
+}
+
+/// The largest position a link may carry [m]: a received value beyond it is refused (no
+/// robot of this plant is 1000 km away), so the controllers' integral states stay finite.
+pub const MAX_LINK: f64 = 1e6;
+
+/// What an FMU state carries beyond the parameters and the inputs (the links).
+#[derive(Serialize, Deserialize)]
+pub struct Dynamic {
+    robots: [Robot; N],
+    k: u64,
+    t0: f64,
+    route_state: RouteState,
 }
 
 pub struct RobotFormation {
@@ -684,7 +698,7 @@ impl FmuModel for RobotFormation {
         let mut v = vec![
             Variable::real_parameter("wheel_radius", vr::WHEEL_RADIUS, d.wheel_radius, "m", "Wheel radius R (Table 4.4)").real_range(Some(1e-6), None),
             Variable::real_parameter("wheelbase", vr::WHEELBASE, d.wheelbase, "m", "Wheelbase O (Table 4.4)").real_range(Some(1e-6), None),
-            Variable::real_parameter("sample_period", vr::SAMPLE_PERIOD, d.sample_period, "s", "Sampling period Ts of the controllers (Table 4.4)"),
+            Variable::real_parameter("sample_period", vr::SAMPLE_PERIOD, d.sample_period, "s", "Sampling period Ts of the controllers (Table 4.4)").real_range(Some(MIN_SAMPLE_PERIOD), None),
             Variable::real_parameter("start_x", vr::START_X, d.start[0], "m", "Initial leader position, X (Table 4.4)"),
             Variable::real_parameter("start_y", vr::START_Y, d.start[1], "m", "Initial leader position, Y (Table 4.4)"),
             Variable::real_parameter("destination_x", vr::DEST_X, d.destination[0], "m", "Destination, X (Table 4.4; route 0)"),
@@ -746,17 +760,20 @@ impl FmuModel for RobotFormation {
                 } else {
                     format!("robot {}", j + 1)
                 };
-                v.push(Variable::real_input(
-                    format!("link[{},{}].{name}", j + 1, i + 1),
-                    link_vr(j, i, axis),
-                    start,
-                    "m",
-                    format!(
-                        "Position {name} of robot {} as received by robot {}'s controller ({what})",
-                        j + 1,
-                        i + 1
-                    ),
-                ));
+                v.push(
+                    Variable::real_input(
+                        format!("link[{},{}].{name}", j + 1, i + 1),
+                        link_vr(j, i, axis),
+                        start,
+                        "m",
+                        format!(
+                            "Position {name} of robot {} as received by robot {}'s controller ({what})",
+                            j + 1,
+                            i + 1
+                        ),
+                    )
+                    .real_range(Some(-MAX_LINK), Some(MAX_LINK)),
+                );
             }
         }
         v
@@ -915,131 +932,48 @@ impl FmuModel for RobotFormation {
     }
 
     fn do_step(&mut self, t: f64, h: f64, _log: &dyn Log) -> Result<(), ModelError> {
-        let ts = self.p.sample_period;
-        let eps = 1e-9 * ts;
-        while self.t0 + self.k as f64 * ts < t + h - eps {
+        let n = fmi_export::samples_until(self.t0, self.k, self.p.sample_period, t + h)?;
+        for _ in 0..n {
             self.sample();
         }
         Ok(())
     }
 
-    fn save(&self, w: &mut SnapshotWriter) {
-        let p = &self.p;
-        for x in [
-            p.wheel_radius,
-            p.wheelbase,
-            p.sample_period,
-            p.start[0],
-            p.start[1],
-            p.destination[0],
-            p.destination[1],
-            p.ref_speed,
-            p.wheel_speed_max,
-            p.consensus_gain,
-            p.consensus_integral_gain,
-            p.position_gain,
-            p.heading_gain,
-            p.noise_std,
-        ] {
-            w.f64(x);
-        }
-        w.i32(p.seed);
-        for b in p.formation.iter().flatten() {
-            w.f64(*b);
-        }
-        w.i32(p.route);
-        w.f64(p.route_accel);
-        w.i32(p.waypoint_count);
-        for x in p.waypoints.iter().flatten() {
-            w.f64(*x);
-        }
-        for r in &self.robots {
-            for x in [r.x, r.y, r.theta, r.vx_odom, r.vy_odom, r.r[0], r.r[1], r.w[0], r.w[1]] {
-                w.f64(x);
-            }
-        }
-        for x in self.links.iter().flatten().flatten() {
-            w.f64(*x);
-        }
-        w.u64(self.k);
-        w.f64(self.t0);
-        let st = &self.route_state;
-        w.usize(st.leg);
-        for x in [st.s, st.v, st.dwell] {
-            w.f64(x);
-        }
+    const STATE_VERSION: u32 = 1;
+    type Dynamic = Dynamic;
+
+    fn dynamic(&self) -> Option<Dynamic> {
+        Some(Dynamic {
+            robots: self.robots,
+            k: self.k,
+            t0: self.t0,
+            route_state: self.route_state,
+        })
     }
 
-    fn load(&mut self, rd: &mut SnapshotReader<'_>) -> Result<(), ModelError> {
-        let p = &mut self.p;
-        let ([sx, sy], [dx, dy]) = (&mut p.start, &mut p.destination);
-        for x in [
-            &mut p.wheel_radius,
-            &mut p.wheelbase,
-            &mut p.sample_period,
-            sx,
-            sy,
-            dx,
-            dy,
-            &mut p.ref_speed,
-            &mut p.wheel_speed_max,
-            &mut p.consensus_gain,
-            &mut p.consensus_integral_gain,
-            &mut p.position_gain,
-            &mut p.heading_gain,
-            &mut p.noise_std,
-        ] {
-            *x = rd.f64()?;
+    fn restore(&mut self, d: Dynamic) -> Result<(), ModelError> {
+        let st = &d.route_state;
+        let robots_finite = d.robots.iter().all(|r| {
+            [r.x, r.y, r.theta, r.vx_odom, r.vy_odom, r.r[0], r.r[1], r.w[0], r.w[1]]
+                .iter()
+                .all(|x| x.is_finite())
+        });
+        let route_finite = [st.s, st.v, st.dwell, d.t0].iter().all(|x| x.is_finite());
+        if !(robots_finite && route_finite) {
+            return Err(ModelError::BadState(
+                "a robot or the route holds a non-finite value".into(),
+            ));
         }
-        p.seed = rd.i32()?;
-        for b in p.formation.iter_mut().flatten() {
-            *b = rd.f64()?;
-        }
-        p.route = rd.i32()?;
-        p.route_accel = rd.f64()?;
-        p.waypoint_count = rd.i32()?;
-        for x in p.waypoints.iter_mut().flatten() {
-            *x = rd.f64()?;
-        }
-        if !(0..=5).contains(&p.route) || !(1..=CUSTOM_WAYPOINTS as i32).contains(&p.waypoint_count) {
-            return Err(ModelError::BadState(format!(
-                "route {} with {} waypoints",
-                p.route, p.waypoint_count
-            )));
-        }
-        for r in &mut self.robots {
-            let ([r0, r1], [w0, w1]) = (&mut r.r, &mut r.w);
-            for x in [
-                &mut r.x,
-                &mut r.y,
-                &mut r.theta,
-                &mut r.vx_odom,
-                &mut r.vy_odom,
-                r0,
-                r1,
-                w0,
-                w1,
-            ] {
-                *x = rd.f64()?;
-            }
-        }
-        for x in self.links.iter_mut().flatten().flatten() {
-            *x = rd.f64()?;
-        }
-        self.k = rd.u64()?;
-        self.t0 = rd.f64()?;
-        self.route = Route::of(&self.p);
-        let st = &mut self.route_state;
-        st.leg = rd.usize()?;
-        st.s = rd.f64()?;
-        st.v = rd.f64()?;
-        st.dwell = rd.f64()?;
         if st.leg + 1 >= self.route.n {
             return Err(ModelError::BadState(format!(
                 "leg {} of a route with {} waypoints",
                 st.leg, self.route.n
             )));
         }
+        self.robots = d.robots;
+        self.k = d.k;
+        self.t0 = d.t0;
+        self.route_state = d.route_state;
         Ok(())
     }
 }

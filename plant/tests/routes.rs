@@ -4,7 +4,7 @@
 mod common;
 
 use common::{start, NoLog};
-use fmi_export::{Experiment, FmuModel, InstantiateContext, SnapshotReader, SnapshotWriter, Variable};
+use fmi_export::{Experiment, FmuModel, InstantiateContext, Variable};
 use plant::robot_formation::{link_vr, links, output_vr, LeaderReference, N};
 use plant::RobotFormation;
 
@@ -279,12 +279,10 @@ fn save_and_load_in_a_dwell_continue_bit_identically() {
     }
     // 4 s into the 8 s dwell at waypoint 1.
     assert_eq!(m.leader_reference_now().leg, 0);
-    let mut w = SnapshotWriter::new();
-    m.save(&mut w);
-    let bytes = w.into_bytes();
-    // A model on another route, loaded: the route comes back with the state.
-    let mut copy = with_route(3);
-    copy.load(&mut SnapshotReader::new(&bytes)).unwrap();
+    // A fresh model with the same parameters takes the dynamic state (the FMU layer restores
+    // the parameters, the route among them, through the setters first).
+    let mut copy = with_route(1);
+    copy.restore(m.dynamic().unwrap()).unwrap();
     assert_eq!(copy.route(), m.route());
     for k in k..k + 600 {
         let (a, b) = (step(&mut m, k), step(&mut copy, k));

@@ -59,10 +59,3 @@ pub(crate) fn tract_error(what: &str, err: impl fmt::Debug) -> ModelError {
         message: format!("{err:?}"),
     }
 }
-
-pub(crate) fn read(path: &std::path::Path) -> Result<Vec<u8>> {
-    std::fs::read(path).map_err(|source| ModelError::Io {
-        path: path.to_path_buf(),
-        source,
-    })
-}

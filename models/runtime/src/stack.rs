@@ -1,13 +1,14 @@
 //! The whole stack as the FMU holds it: config read and checked, every file verified
 //! against its sha256 ([`ModelFiles`]), every model made runnable once ([`ModelStack`]).
 
-use std::path::{Path, PathBuf};
+use std::io::Read;
+use std::path::{Component, Path};
 
 use sha2::{Digest, Sha256};
 
 use crate::classifier::Classifier;
 use crate::config::{BaseModel, OnnxFile, SelectionConfig};
-use crate::error::{read, ModelError, Result};
+use crate::error::{ModelError, Result};
 use crate::forecaster::Forecaster;
 
 pub const CONFIG_FILE: &str = "selection.json";
@@ -24,9 +25,60 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
     Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
 }
 
+/// The largest model file read [bytes]; the largest shipped model is far smaller.
+pub const MAX_MODEL_FILE: u64 = 128 << 20;
+
+/// Reads `name` from inside `dir` only: a relative path without `..`, which resolves (links
+/// followed) to a regular file under `dir` of at most [`MAX_MODEL_FILE`] bytes. A FIFO, a
+/// device, a link out of the folder or an absolute path is refused before it is opened.
+pub fn read_inside(dir: &Path, name: &str) -> Result<Vec<u8>> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| ModelError::Io { path, source }
+    };
+    let rel = Path::new(name);
+    if name.is_empty() || rel.components().any(|c| !matches!(c, Component::Normal(_))) {
+        return Err(ModelError::Config(format!(
+            "the model path {name:?} must be relative to {} and must not contain '..'",
+            dir.display()
+        )));
+    }
+    let root = dir.canonicalize().map_err(io(dir))?;
+    let path = root.join(rel).canonicalize().map_err(io(&root.join(rel)))?;
+    if !path.starts_with(&root) {
+        return Err(ModelError::Config(format!(
+            "the model path {name:?} leads to {}, outside {}",
+            path.display(),
+            root.display()
+        )));
+    }
+    let meta = std::fs::metadata(&path).map_err(io(&path))?;
+    if !meta.is_file() {
+        return Err(ModelError::Config(format!("{} is not a regular file", path.display())));
+    }
+    if meta.len() > MAX_MODEL_FILE {
+        return Err(ModelError::Config(format!(
+            "{} has {} bytes, more than the {MAX_MODEL_FILE} a model file may have",
+            path.display(),
+            meta.len()
+        )));
+    }
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    std::fs::File::open(&path)
+        .and_then(|f| f.take(MAX_MODEL_FILE + 1).read_to_end(&mut bytes))
+        .map_err(io(&path))?;
+    if bytes.len() as u64 > MAX_MODEL_FILE {
+        return Err(ModelError::Config(format!(
+            "{} grew past {MAX_MODEL_FILE} bytes",
+            path.display()
+        )));
+    }
+    Ok(bytes)
+}
+
 /// Reads a file the config names and checks its hash.
 pub fn verified_bytes(dir: &Path, file: &OnnxFile) -> Result<Vec<u8>> {
-    let bytes = read(&dir.join(&file.file))?;
+    let bytes = read_inside(dir, &file.file)?;
     let found = sha256_hex(&bytes);
     if found != file.sha256 {
         return Err(ModelError::Hash {
@@ -53,8 +105,8 @@ impl ModelFiles {
     /// Reads `dir/selection.json` and the files it names for the stack (the FMU's
     /// `resources/models/`).
     pub fn read(dir: &Path) -> Result<Self> {
-        let path: PathBuf = dir.join(CONFIG_FILE);
-        let text = String::from_utf8(read(&path)?)
+        let path = dir.join(CONFIG_FILE);
+        let text = String::from_utf8(read_inside(dir, CONFIG_FILE)?)
             .map_err(|_| ModelError::Config(format!("{} is not UTF-8", path.display())))?;
         let config = SelectionConfig::from_json(&text)?;
         let spec = config.classifier(&config.classifier).expect("validated");

@@ -39,16 +39,27 @@ fn every_committed_model_and_tensor_is_named_by_the_config() {
 fn the_stack_loads_and_times_are_measured() {
     let stack = ModelStack::load(&models_dir()).unwrap();
     assert_eq!(stack.forecasters.len(), stack.config.forecasters.len());
-    for f in &stack.config.forecasters {
+    // Every time the selection uses (eq 3.12's tie-break, Table 4.8) is a mean measured by
+    // `measure-times` into models/times.json, not a number typed in.
+    let times: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(models_dir().join("times.json")).unwrap()).unwrap();
+    let measured: Vec<f64> = times["models"]
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|m| m["mean_us"].as_f64().unwrap())
+        .collect();
+    let named = stack
+        .config
+        .forecasters
+        .iter()
+        .map(|f| (&f.name, f.time_us))
+        .chain(stack.config.classifiers.iter().map(|c| (&c.name, c.time_us)));
+    for (name, time_us) in named {
         assert!(
-            f.time_us > 0.0 && f.time_us.is_finite(),
-            "{}: time_us {}",
-            f.name,
-            f.time_us
+            measured.contains(&time_us),
+            "{name}: time_us {time_us} is not a mean of models/times.json"
         );
-    }
-    for c in &stack.config.classifiers {
-        assert!(c.time_us > 0.0, "{}: time_us {}", c.name, c.time_us);
     }
 }
 
@@ -99,4 +110,45 @@ fn inconsistent_configs_are_refused() {
     assert!(mutate(&|v| v["assignment"]["per_level"][0]["model"] = "nope".into()).is_err());
     assert!(mutate(&|v| v["selection"]["tau_c"][1] = 1.5.into()).is_err());
     assert!(mutate(&|v| v["window"] = 59.into()).is_err());
+}
+
+#[test]
+fn model_files_are_read_only_from_inside_the_folder() {
+    use fdi_models::stack::read_inside;
+    use std::os::unix::fs::symlink;
+
+    let dir = std::env::temp_dir().join(format!("fdi-read-inside-{}", std::process::id()));
+    let inner = dir.join("models");
+    std::fs::create_dir_all(inner.join("onnx")).unwrap();
+    std::fs::write(inner.join("onnx/a.onnx"), b"abc").unwrap();
+    std::fs::write(dir.join("outside.onnx"), b"secret").unwrap();
+    symlink(inner.join("onnx/a.onnx"), inner.join("link.onnx")).unwrap();
+    symlink(dir.join("outside.onnx"), inner.join("escape.onnx")).unwrap();
+    symlink("/dev/zero", inner.join("zero.onnx")).unwrap();
+    let fifo = std::ffi::CString::new(inner.join("fifo.onnx").to_str().unwrap()).unwrap();
+    // SAFETY: a NUL-terminated path; mkfifo only creates the node.
+    assert_eq!(unsafe { libc::mkfifo(fifo.as_ptr(), 0o600) }, 0);
+
+    assert_eq!(read_inside(&inner, "onnx/a.onnx").unwrap(), b"abc");
+    assert_eq!(
+        read_inside(&inner, "link.onnx").unwrap(),
+        b"abc",
+        "a link inside the folder is fine"
+    );
+    let outside = dir.join("outside.onnx");
+    for (name, why) in [
+        (outside.to_str().unwrap(), "must be relative"),
+        ("../outside.onnx", "must not contain '..'"),
+        ("onnx/../../outside.onnx", "must not contain '..'"),
+        ("escape.onnx", "outside"),
+        ("zero.onnx", "outside"),
+        ("fifo.onnx", "not a regular file"),
+        ("onnx", "not a regular file"),
+        ("", "must be relative"),
+    ] {
+        let e = read_inside(&inner, name).unwrap_err().to_string();
+        assert!(e.contains(why), "{name:?}: {e}");
+    }
+    assert!(read_inside(&inner, "missing.onnx").is_err());
+    std::fs::remove_dir_all(&dir).unwrap();
 }

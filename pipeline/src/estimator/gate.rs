@@ -40,7 +40,7 @@ impl Default for GateConfig {
 }
 
 /// A two-sided CUSUM on a normalised residual, with the length of its current run.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Cusum {
     pub pos: f64,
     pub neg: f64,
@@ -67,7 +67,7 @@ impl Cusum {
 }
 
 /// The gate's state between samples.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct GateState {
     pub alarm: bool,
     /// In this alarm a finite measurement was found implausible (an alarm raised by lost

@@ -1,7 +1,7 @@
 //! The sample history the forecaster reads: a ring buffer allocated once.
 
 /// One committed sample.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Sample {
     /// The trusted value `z_t = y̆_t` (the measurement when trusted, else the prediction).
     pub z: f64,

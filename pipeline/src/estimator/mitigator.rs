@@ -10,6 +10,8 @@
 
 use std::fmt;
 
+use serde::{Deserialize, Serialize};
+
 use super::ar::{ArConfig, ArForecaster, MAX_ORDER};
 use super::gate::{GateConfig, GateState};
 use super::history::{History, Sample};
@@ -207,7 +209,46 @@ pub struct Evaluation {
     residual: f64,
 }
 
+/// The largest magnitude of a measurement or a rate the mitigator takes (beyond any
+/// physical reading in SI units, and where an `f64` still resolves 1): a larger one is a
+/// glitch or an attack, taken as a lost sample, so no arithmetic overflows.
+pub const MAX_ABS_INPUT: f64 = 1e15;
+
+/// The largest magnitude `residual_score` reports.
+pub const MAX_ABS_SCORE: f64 = 1e12;
+
+/// `x`, or NaN (a lost sample) when it is not finite or beyond ±[`MAX_ABS_INPUT`].
+fn admitted(x: f64) -> f64 {
+    if x.abs() <= MAX_ABS_INPUT {
+        x
+    } else {
+        f64::NAN
+    }
+}
+
 impl Evaluation {
+    /// The last line of defence of "every output finite": an output that overflowed holds
+    /// `fallback` (the last committed output), the estimate follows it, the score is
+    /// clamped. Normal inputs never reach any of these branches.
+    fn make_finite(&mut self, fallback: f64, y: f64) {
+        let fallback = if fallback.is_finite() { fallback } else { 0.0 };
+        if !self.output.is_finite() {
+            self.output = fallback;
+        }
+        if !self.prediction.is_finite() {
+            self.prediction = self.output;
+        }
+        if !self.attack_estimate.is_finite() {
+            let d = y - self.output;
+            self.attack_estimate = if d.is_finite() { d } else { 0.0 };
+        }
+        self.score = if self.score.is_nan() {
+            0.0
+        } else {
+            self.score.clamp(-MAX_ABS_SCORE, MAX_ABS_SCORE)
+        };
+    }
+
     /// The measurement is trusted and passes through.
     fn trusted(y: f64, prediction: f64, score: f64, gate: GateState, drift: f64) -> Self {
         Evaluation {
@@ -441,9 +482,33 @@ impl Mitigator {
 
     /// Evaluates sample `y` (rate `u`) without committing it. `&mut` only for scratch space:
     /// evaluating twice gives the same result.
+    ///
+    /// Every number it returns is finite: a measurement beyond ±[`MAX_ABS_INPUT`] counts as
+    /// lost, an untrusted rate is replaced by the last committed one ([`Mitigator::rate`]),
+    /// and an output that still overflowed is held at the last committed one.
     pub fn evaluate(&mut self, y: f64, u: f64) -> Evaluation {
+        let (y, u) = (admitted(y), self.rate(u));
+        let mut e = self.evaluate_admitted(y, u);
+        e.make_finite(self.last_output(), y);
+        e
+    }
+
+    /// The rate a sample uses: `u` when the rate is used and `u` is finite and within
+    /// ±[`MAX_ABS_INPUT`]; else (a glitch or an attack on the rate source) the last committed
+    /// rate, so a dead reckoning goes on as it was; 0 when the rate is not used.
+    pub fn rate(&self, u: f64) -> f64 {
+        if !self.cfg.ar.use_aux {
+            return 0.0;
+        }
+        match admitted(u) {
+            u if u.is_finite() => u,
+            _ if self.history.is_empty() => 0.0,
+            _ => self.history.get(0).u,
+        }
+    }
+
+    fn evaluate_admitted(&mut self, y: f64, u: f64) -> Evaluation {
         let cfg = self.cfg;
-        let u = if cfg.ar.use_aux && u.is_finite() { u } else { 0.0 };
         let gate = self.gate;
         if !self.ready() {
             // Warm-up: nothing to test against yet; a non-finite sample holds the last value.
@@ -877,7 +942,7 @@ impl Mitigator {
 
     /// Commits an evaluation of `(y, u)` made by [`Mitigator::evaluate`] on this state.
     pub fn commit(&mut self, e: &Evaluation, y: f64, u: f64) {
-        let u = if self.cfg.ar.use_aux && u.is_finite() { u } else { 0.0 };
+        let (y, u) = (admitted(y), self.rate(u));
         if e.replace > 0 {
             for b in 0..e.replace {
                 let s = self.history.get_mut(b);
@@ -968,7 +1033,33 @@ impl Mitigator {
         }
     }
 
+    /// Takes a state from [`Mitigator::export_state`] of a mitigator with this configuration;
+    /// a state that could not have come from one (wrong sizes, non-finite values, counters
+    /// beyond any run) is refused and nothing changes.
     pub fn import_state(&mut self, s: &MitigatorState) -> Result<(), ConfigError> {
+        let g = &s.gate;
+        let finite = s
+            .history
+            .iter()
+            .all(|x| x.z.is_finite() && x.u.is_finite() && !x.raw.is_infinite())
+            && s.coef.iter().all(|c| c.is_finite())
+            && [s.sigma, g.slope, g.step.pos, g.step.neg, g.drift.pos, g.drift.neg]
+                .iter()
+                .all(|x| x.is_finite())
+            && [s.drift_var, s.resid_var, s.slope_memory].iter().all(|x| x.is_finite());
+        let counters = [
+            g.free_len,
+            g.alarm_len,
+            g.clear_count,
+            g.step.run,
+            g.drift.run,
+            s.probation,
+        ];
+        if !finite || counters.iter().any(|&n| n > MAX_COUNTER) || s.sigma < 0.0 {
+            return Err(ConfigError(
+                "state holds a non-finite value or a counter beyond any run".into(),
+            ));
+        }
         if s.history.len() > self.history.capacity() || s.coef.len() != self.ar.coefficients().len() {
             return Err(ConfigError(format!(
                 "state does not match the configuration ({} samples for capacity {}, {} coefficients for {})",
@@ -1005,8 +1096,11 @@ impl Mitigator {
     }
 }
 
+/// The largest sample counter a state may hold: 2^40 samples are 1744 years at 50 ms.
+const MAX_COUNTER: usize = 1 << 40;
+
 /// A plain copy of the mitigator's state, for FMU state snapshots.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MitigatorState {
     pub history: Vec<Sample>,
     pub coef: Vec<f64>,

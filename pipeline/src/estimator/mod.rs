@@ -27,6 +27,7 @@ pub use history::History;
 pub use history::Sample;
 pub use mitigator::{
     ConfigError, DegradedPolicy, Evaluation, LevelShift, Mitigator, MitigatorConfig, MitigatorState, Mode, Status,
+    MAX_ABS_INPUT, MAX_ABS_SCORE,
 };
 pub use window::{fill_window, ForecastChoice, WindowForecaster};
 
