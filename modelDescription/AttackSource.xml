@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table in Rust by `cargo xtask model-description`; do not edit. -->
-<fmiModelDescription fmiVersion="2.0" modelName="AttackSource" guid="{31ec701d-3279-d8e7-0a08-fbbb101f5652}" description="False data injection on one signal: y_attacked = y + a, with the injected a as ground truth" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AttackSource" guid="{d8c9a1c8-0ebe-4039-9d2c-d2e19747d920}" description="False data injection on one signal: y_attacked = y + a, with the injected a as ground truth" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AttackSource" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="Hz"><BaseUnit s="-1"/></Unit>
@@ -8,20 +8,6 @@
     <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
     <Unit name="s"><BaseUnit s="1"/></Unit>
   </UnitDefinitions>
-  <TypeDefinitions>
-    <SimpleType name="AttackKind">
-      <Enumeration>
-        <Item name="none" value="0" description="no injection"/>
-        <Item name="bias" value="1" description="constant offset of the amplitude"/>
-        <Item name="ramp" value="2" description="offset growing at ramp_rate"/>
-        <Item name="chirp" value="3" description="linear frequency sweep from f0 to f1 over the active window"/>
-        <Item name="sines" value="4" description="sum of sinusoids at frequencies spread over [f0, f1]"/>
-        <Item name="squares" value="5" description="sum of square waves at frequencies spread over [f0, f1]"/>
-        <Item name="noise" value="6" description="white Gaussian noise, standard deviation = amplitude"/>
-        <Item name="replay" value="7" description="replays the signal recorded replay_delay earlier"/>
-      </Enumeration>
-    </SimpleType>
-  </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Events of the model, e.g. an attack alarm raised or cleared (with loggingOn)"/>
     <Category name="logStatusWarning" description="Messages with status fmi2Warning (with loggingOn)"/>
@@ -37,7 +23,7 @@
     </ScalarVariable>
     <!-- 2 -->
     <ScalarVariable name="kind" valueReference="1" description="Attack kind: 0=none, 1=bias, 2=ramp, 3=chirp, 4=sines, 5=squares, 6=noise, 7=replay" causality="parameter" variability="fixed">
-      <Enumeration declaredType="AttackKind" start="3"/>
+      <Integer start="3" min="0" max="7"/>
     </ScalarVariable>
     <!-- 3 -->
     <ScalarVariable name="amplitude" valueReference="2" description="Amplitude A (bias offset, peak of chirp and sums, noise standard deviation)" causality="parameter" variability="fixed">

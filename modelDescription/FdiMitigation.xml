@@ -1,31 +1,10 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table in Rust by `cargo xtask model-description`; do not edit. -->
-<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{169b3b09-c416-a86d-7abc-d0f10cc8a758}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{150bcc66-209e-dceb-d31d-b8ddd1c06c32}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FdiMitigation" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s"><BaseUnit s="1"/></Unit>
   </UnitDefinitions>
-  <TypeDefinitions>
-    <SimpleType name="MitigationMode">
-      <Enumeration>
-        <Item name="gated" value="0" description="trusted history and residual gate (recommended)"/>
-        <Item name="paper" value="1" description="the paper's literal eqs 3.15-3.16: output is always the prediction from the compromised series"/>
-      </Enumeration>
-    </SimpleType>
-    <SimpleType name="ForecasterKind">
-      <Enumeration>
-        <Item name="least_squares" value="0" description="least-squares AR(p), ARX with aux_rate"/>
-        <Item name="learned_stack" value="1" description="Stage I classifier and eq 3.13 selection among the base models of resources/models (signal only)"/>
-        <Item name="gru" value="2" description="this base model of resources/models alone; Stage I still reports"/>
-        <Item name="lstm" value="3" description="this base model of resources/models alone; Stage I still reports"/>
-        <Item name="cnn_lstm" value="4" description="this base model of resources/models alone; Stage I still reports"/>
-        <Item name="resnet50_lstm" value="5" description="this base model of resources/models alone; Stage I still reports"/>
-        <Item name="xception_lstm" value="6" description="this base model of resources/models alone; Stage I still reports"/>
-        <Item name="ar" value="7" description="this base model of resources/models alone; Stage I still reports"/>
-        <Item name="persistence" value="8" description="this base model of resources/models alone; Stage I still reports"/>
-      </Enumeration>
-    </SimpleType>
-  </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Events of the model, e.g. an attack alarm raised or cleared (with loggingOn)"/>
     <Category name="logStatusWarning" description="Messages with status fmi2Warning (with loggingOn)"/>
@@ -57,11 +36,11 @@
     </ScalarVariable>
     <!-- 6 -->
     <ScalarVariable name="mode" valueReference="5" description="0=gated (trusted history, residual gate), 1=paper (literal eqs 3.15-3.16)" causality="parameter" variability="fixed">
-      <Enumeration declaredType="MitigationMode" start="0"/>
+      <Integer start="0" min="0" max="1"/>
     </ScalarVariable>
     <!-- 7 -->
     <ScalarVariable name="forecaster" valueReference="15" description="0=least_squares (AR(p)/ARX), 1=learned_stack (Stage I + eq 3.13 selection among the base models in resources/models), 2..8=one base model alone (numbers of selected_model); the learned ones read the signal only, sigma = running RMS of their residuals" causality="parameter" variability="fixed">
-      <Enumeration declaredType="ForecasterKind" start="0"/>
+      <Integer start="0" min="0" max="8"/>
     </ScalarVariable>
     <!-- 8 -->
     <ScalarVariable name="cusum_drift" valueReference="6" description="CUSUM drift kappa, in residual standard deviations" causality="parameter" variability="fixed">

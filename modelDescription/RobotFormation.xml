@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table in Rust by `cargo xtask model-description`; do not edit. -->
-<fmiModelDescription fmiVersion="2.0" modelName="RobotFormation" guid="{cb31deff-2f1d-3b9b-cfac-2692c27d7ae4}" description="Four differential-drive robots in leader-follower formation (distributed consensus), with position sensors, wheel odometry and every sensor and neighbour link as an input" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="RobotFormation" guid="{86a3da1d-2f5c-f629-a07c-24b19c1b14f6}" description="Four differential-drive robots in leader-follower formation (distributed consensus), with position sensors, wheel odometry and every sensor and neighbour link as an input" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="RobotFormation" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1/s"><BaseUnit s="-1"/></Unit>

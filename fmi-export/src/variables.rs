@@ -87,12 +87,17 @@ fn time_variable() -> Variable {
     }
 }
 
+/// The way the variable table is written to `modelDescription.xml`, part of the GUID: 2 since
+/// enumeration-valued parameters are declared as Integers.
+const INTERFACE_FORMAT: u32 = 2;
+
 /// The GUID: a hash of everything that defines the interface (names, references, types,
 /// start values, enumerations), so it changes exactly when the interface does.
 pub fn guid<M: FmuModel>() -> String {
     let info = M::info();
     let text = format!(
-        "{}|{}|{:?}|{:?}",
+        "{}|{}|{}|{:?}|{:?}",
+        INTERFACE_FORMAT,
         info.model_name,
         info.model_identifier,
         info.enumerations,

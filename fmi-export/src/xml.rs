@@ -87,24 +87,9 @@ pub fn model_description<M: FmuModel>() -> String {
         }
         let _ = writeln!(w, "  </UnitDefinitions>");
     }
-    if !table.enumerations().is_empty() {
-        let _ = writeln!(w, "  <TypeDefinitions>");
-        for e in table.enumerations() {
-            let _ = writeln!(w, r#"    <SimpleType name="{}">"#, esc(e.name));
-            let _ = writeln!(w, "      <Enumeration>");
-            for (name, value, description) in &e.items {
-                let _ = writeln!(
-                    w,
-                    r#"        <Item name="{}" value="{value}" description="{}"/>"#,
-                    esc(name),
-                    esc(description)
-                );
-            }
-            let _ = writeln!(w, "      </Enumeration>");
-            let _ = writeln!(w, "    </SimpleType>");
-        }
-        let _ = writeln!(w, "  </TypeDefinitions>");
-    }
+    // No TypeDefinitions: an enumeration-valued parameter is declared as an Integer with
+    // min/max (its codes in the description), because libcosim and ecos ignore FMI
+    // Enumeration variables; the layer still accepts only the listed codes.
     let _ = writeln!(w, "  <LogCategories>");
     for (name, description) in LOG_CATEGORIES {
         let _ = writeln!(w, r#"    <Category name="{name}" description="{}"/>"#, esc(description));
@@ -166,10 +151,15 @@ pub fn model_description<M: FmuModel>() -> String {
                 Some(s) => format!(r#"<Boolean start="{s}"/>"#),
                 None => "<Boolean/>".to_string(),
             },
-            VarType::Enumeration { type_name, start } => match start {
-                Some(s) => format!(r#"<Enumeration declaredType="{}" start="{s}"/>"#, esc(type_name)),
-                None => format!(r#"<Enumeration declaredType="{}"/>"#, esc(type_name)),
-            },
+            VarType::Enumeration { type_name, start } => {
+                let items = table.enumeration(type_name);
+                let lo = items.iter().map(|&(_, v, _)| v).min().unwrap_or(0);
+                let hi = items.iter().map(|&(_, v, _)| v).max().unwrap_or(0);
+                match start {
+                    Some(s) => format!(r#"<Integer start="{s}" min="{lo}" max="{hi}"/>"#),
+                    None => format!(r#"<Integer min="{lo}" max="{hi}"/>"#),
+                }
+            }
         };
         let _ = writeln!(w, "      {element}");
         let _ = writeln!(w, "    </ScalarVariable>");

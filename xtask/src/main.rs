@@ -91,6 +91,23 @@ fn model_resources() -> Result<Vec<(String, Vec<u8>)>, String> {
     Ok(entries)
 }
 
+/// The shared library at `lib` without its symbol table and debug sections (binutils'
+/// `strip --strip-unneeded`, which keeps the exported `fmi2*` functions): the copy that
+/// goes into the `.fmu`.
+fn stripped(lib: &Path) -> Result<Vec<u8>, String> {
+    let copy = lib.with_extension("stripped.so");
+    std::fs::copy(lib, &copy).map_err(|e| format!("{}: {e}", lib.display()))?;
+    let status = Command::new("strip")
+        .arg("--strip-unneeded")
+        .arg(&copy)
+        .status()
+        .map_err(|e| format!("strip (binutils, needed to package the FMUs): {e}"))?;
+    if !status.success() {
+        return Err(format!("strip --strip-unneeded {} failed: {status}", copy.display()));
+    }
+    read(&copy)
+}
+
 fn package(out: &Path) -> Result<(), String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let mut cmd = Command::new(cargo);
@@ -108,7 +125,7 @@ fn package(out: &Path) -> Result<(), String> {
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let mut built = Vec::new();
     for (id, _, xml) in fmus() {
-        let lib = read(&target.join("release").join(format!("lib{id}.so")))?;
+        let lib = stripped(&target.join("release").join(format!("lib{id}.so")))?;
         let mut entries = vec![
             ("modelDescription.xml".to_string(), xml.into_bytes()),
             ("binaries/".to_string(), Vec::new()),
@@ -120,8 +137,7 @@ fn package(out: &Path) -> Result<(), String> {
             entries.extend(model_resources()?);
         }
         let path = out.join(format!("{id}.fmu"));
-        let mut bytes = Vec::new();
-        zip::write_zip(&mut bytes, &entries).map_err(|e| e.to_string())?;
+        let bytes = zip::write_zip(&entries).map_err(|e| e.to_string())?;
         std::fs::write(&path, &bytes).map_err(|e| format!("{}: {e}", path.display()))?;
         println!("wrote {} ({} KiB)", path.display(), bytes.len() / 1024);
         built.push((id, bytes));
@@ -138,8 +154,7 @@ fn package(out: &Path) -> Result<(), String> {
         }
     }
     let path = out.join("AttackMitigation.ssp");
-    let mut bytes = Vec::new();
-    zip::write_zip(&mut bytes, &entries).map_err(|e| e.to_string())?;
+    let bytes = zip::write_zip(&entries).map_err(|e| e.to_string())?;
     std::fs::write(&path, &bytes).map_err(|e| format!("{}: {e}", path.display()))?;
     println!("wrote {}", path.display());
     Ok(())

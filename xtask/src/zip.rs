@@ -1,83 +1,69 @@
-//! A minimal ZIP writer (stored entries, no compression): all an `.fmu` or `.ssp` needs,
-//! without a compression dependency.
+//! The `.fmu` and `.ssp` archives, written by the `zip` crate: deflated entries, fixed
+//! timestamps (1980-01-01) so that the same inputs give the same archive, ZIP64 where an
+//! entry needs it.
 
-use std::io::{self, Write};
+use std::io::{self, Cursor, Write};
 
-fn crc32(data: &[u8]) -> u32 {
-    let mut table = [0u32; 256];
-    for (i, t) in table.iter_mut().enumerate() {
-        let mut c = i as u32;
-        for _ in 0..8 {
-            c = if c & 1 != 0 { 0xedb8_8320 ^ (c >> 1) } else { c >> 1 };
-        }
-        *t = c;
-    }
-    !data
-        .iter()
-        .fold(!0u32, |c, &b| table[((c ^ b as u32) & 0xff) as usize] ^ (c >> 8))
-}
+use zip::write::SimpleFileOptions;
+use zip::{CompressionMethod, DateTime, ZipWriter};
 
-/// Writes `entries` (path inside the archive, contents) as a ZIP archive. A path ending
-/// in `/` is a folder entry. Timestamps are fixed (1980-01-01) so archives are reproducible.
-pub fn write_zip(out: &mut impl Write, entries: &[(String, Vec<u8>)]) -> io::Result<()> {
-    let mut central = Vec::new();
-    let mut offset = 0u32;
-    let (time, date) = (0u16, (1 << 5) | 1u16);
+/// The archive of `entries` (path inside the archive, contents); a path ending in `/` is a
+/// folder entry.
+pub fn write_zip(entries: &[(String, Vec<u8>)]) -> io::Result<Vec<u8>> {
+    let mut zip = ZipWriter::new(Cursor::new(Vec::new()));
+    let options = SimpleFileOptions::default()
+        .compression_method(CompressionMethod::Deflated)
+        .last_modified_time(DateTime::default())
+        .unix_permissions(0o644);
     for (name, data) in entries {
-        let crc = crc32(data);
-        let size = u32::try_from(data.len()).map_err(|_| io::Error::other("entry over 4 GiB"))?;
-        let mut local = Vec::new();
-        local.extend_from_slice(&0x0403_4b50u32.to_le_bytes());
-        local.extend_from_slice(&20u16.to_le_bytes()); // version needed
-        local.extend_from_slice(&0u16.to_le_bytes()); // flags
-        local.extend_from_slice(&0u16.to_le_bytes()); // method: stored
-        local.extend_from_slice(&time.to_le_bytes());
-        local.extend_from_slice(&date.to_le_bytes());
-        local.extend_from_slice(&crc.to_le_bytes());
-        local.extend_from_slice(&size.to_le_bytes());
-        local.extend_from_slice(&size.to_le_bytes());
-        local.extend_from_slice(&(name.len() as u16).to_le_bytes());
-        local.extend_from_slice(&0u16.to_le_bytes());
-        local.extend_from_slice(name.as_bytes());
-        out.write_all(&local)?;
-        out.write_all(data)?;
-
-        central.extend_from_slice(&0x0201_4b50u32.to_le_bytes());
-        central.extend_from_slice(&(0x0300u16 | 20).to_le_bytes()); // made by: unix
-        central.extend_from_slice(&20u16.to_le_bytes());
-        central.extend_from_slice(&0u16.to_le_bytes());
-        central.extend_from_slice(&0u16.to_le_bytes());
-        central.extend_from_slice(&time.to_le_bytes());
-        central.extend_from_slice(&date.to_le_bytes());
-        central.extend_from_slice(&crc.to_le_bytes());
-        central.extend_from_slice(&size.to_le_bytes());
-        central.extend_from_slice(&size.to_le_bytes());
-        central.extend_from_slice(&(name.len() as u16).to_le_bytes());
-        central.extend_from_slice(&[0; 8]); // extra, comment, disk, internal attributes
-        let mode: u32 = if name.ends_with('/') { 0o40755 } else { 0o100644 };
-        central.extend_from_slice(&(mode << 16).to_le_bytes());
-        central.extend_from_slice(&offset.to_le_bytes());
-        central.extend_from_slice(name.as_bytes());
-        offset += (local.len() + data.len()) as u32;
+        if name.ends_with('/') {
+            zip.add_directory(name.as_str(), options.unix_permissions(0o755))?;
+        } else {
+            zip.start_file(name.as_str(), options.large_file(data.len() as u64 >= u32::MAX as u64))?;
+            zip.write_all(data)?;
+        }
     }
-    out.write_all(&central)?;
-    let mut end = Vec::new();
-    end.extend_from_slice(&0x0605_4b50u32.to_le_bytes());
-    end.extend_from_slice(&[0; 4]);
-    end.extend_from_slice(&(entries.len() as u16).to_le_bytes());
-    end.extend_from_slice(&(entries.len() as u16).to_le_bytes());
-    end.extend_from_slice(&(central.len() as u32).to_le_bytes());
-    end.extend_from_slice(&offset.to_le_bytes());
-    end.extend_from_slice(&0u16.to_le_bytes());
-    out.write_all(&end)
+    Ok(zip.finish()?.into_inner())
 }
 
 #[cfg(test)]
 mod tests {
+    use std::io::Read;
+
     use super::*;
 
+    fn entries() -> Vec<(String, Vec<u8>)> {
+        vec![
+            ("modelDescription.xml".into(), b"<x/>".repeat(1000)),
+            ("binaries/".into(), Vec::new()),
+            (
+                "binaries/linux64/A.so".into(),
+                (0..=255u8).cycle().take(70_000).collect(),
+            ),
+        ]
+    }
+
     #[test]
-    fn crc32_of_a_known_string() {
-        assert_eq!(crc32(b"123456789"), 0xcbf4_3926);
+    fn archives_read_back_deflated_and_reproducible() {
+        let bytes = write_zip(&entries()).unwrap();
+        assert_eq!(bytes, write_zip(&entries()).unwrap(), "same entries, same archive");
+        let mut archive = zip::ZipArchive::new(Cursor::new(&bytes)).unwrap();
+        assert_eq!(archive.len(), 3);
+        for (name, data) in entries() {
+            let mut f = archive.by_name(&name).unwrap();
+            assert_eq!(f.is_dir(), name.ends_with('/'));
+            if !f.is_dir() {
+                assert_eq!(f.compression(), CompressionMethod::Deflated);
+                assert!(
+                    f.compressed_size() < f.size() / 4,
+                    "{name}: {} of {}",
+                    f.compressed_size(),
+                    f.size()
+                );
+                let mut back = Vec::new();
+                f.read_to_end(&mut back).unwrap();
+                assert_eq!(back, data);
+            }
+        }
     }
 }

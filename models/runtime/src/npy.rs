@@ -14,20 +14,19 @@ pub fn parse(bytes: &[u8]) -> Result<Array> {
     if bytes.len() < 10 || &bytes[..6] != b"\x93NUMPY" {
         return Err(bad("missing magic"));
     }
+    // Every read below is length-checked: a short or damaged file is an error, not a panic.
+    let short = || bad("short header");
     let (header_len, start) = match bytes[6] {
-        1 => (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10),
-        2 | 3 => (
-            u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize,
-            12,
-        ),
+        1 => (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10usize),
+        2 | 3 => {
+            let b: [u8; 4] = bytes.get(8..12).ok_or_else(short)?.try_into().expect("4 bytes");
+            (u32::from_le_bytes(b) as usize, 12usize)
+        }
         v => return Err(bad(&format!("unsupported version {v}"))),
     };
-    let header = std::str::from_utf8(
-        bytes
-            .get(start..start + header_len)
-            .ok_or_else(|| bad("short header"))?,
-    )
-    .map_err(|_| bad("header is not UTF-8"))?;
+    let end = start.checked_add(header_len).ok_or_else(short)?;
+    let header =
+        std::str::from_utf8(bytes.get(start..end).ok_or_else(short)?).map_err(|_| bad("header is not UTF-8"))?;
     if !header.contains("'fortran_order': False") {
         return Err(bad("expected C order"));
     }
@@ -46,14 +45,13 @@ pub fn parse(bytes: &[u8]) -> Result<Array> {
         .filter(|s| !s.is_empty())
         .map(|s| s.parse::<usize>().map_err(|_| bad("bad shape")))
         .collect::<Result<Vec<_>>>()?;
-    let body = &bytes[start + header_len..];
-    let count: usize = shape.iter().product();
-    if body.len() != count * width {
-        return Err(bad(&format!(
-            "expected {} data bytes, got {}",
-            count * width,
-            body.len()
-        )));
+    let body = &bytes[end..];
+    let size = shape
+        .iter()
+        .try_fold(width as usize, |n: usize, &d| n.checked_mul(d))
+        .ok_or_else(|| bad("shape overflows"))?;
+    if body.len() != size {
+        return Err(bad(&format!("expected {size} data bytes, got {}", body.len())));
     }
     let data = if width == 8 {
         body.chunks_exact(8)
@@ -106,5 +104,13 @@ mod tests {
         assert!(parse(b"not an npy file").is_err());
         assert!(parse(&npy("<i8", "(1,)", &[0; 8])).is_err());
         assert!(parse(&npy("<f8", "(2,)", &[0; 8])).is_err(), "short body");
+        // Version 2 with its 4-byte header length cut off, a header length past the end, and
+        // a shape whose byte count overflows: errors, never panics.
+        for short in [&b"\x93NUMPY\x02\x00\x10\x00"[..], b"\x93NUMPY\x02\x00\x10\x00\x00"] {
+            assert!(parse(short).is_err());
+        }
+        assert!(parse(b"\x93NUMPY\x02\x00\xff\xff\xff\xff{}").is_err());
+        let huge = npy("<f8", "(4294967296, 4294967296, 4294967296)", &[]);
+        assert!(parse(&huge).unwrap_err().to_string().contains("overflows"));
     }
 }
