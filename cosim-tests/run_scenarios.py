@@ -25,6 +25,9 @@ RAMP = {"kind": 2, "t_start": 3.0, "t_stop": 10.0}
 # The paper's straight line has no maneuver during the attack, so a free run may last the
 # whole 7 s chirp; the default bound (max_mitigation = 2 s) is chosen from the campaign.
 LONG_FREE_RUN = {"max_mitigation": 10.0}
+# The same without the plausibility envelope: the output is the free run itself, as the
+# paper's setting of a straight line with nothing maneuvering allows.
+LONG_FREE_RUN_NO_ENVELOPE = {"max_mitigation": 10.0, "accel_limit": 0.0}
 # `forecaster` values of FdiMitigation (the numbers `selected_model` reports).
 FORECASTERS = {
     "least-squares AR(2) (default)": 0,
@@ -133,6 +136,7 @@ def main():
             "attack, unmitigated": run(Setup(scenario=sc, attack=True, mitigation=False), args.dist),
             "attack, mitigated": run(Setup(scenario=sc, attack=True, mitigation=True), args.dist),
             "attack, mitigated, free run up to 10 s": run(Setup(scenario=sc, attack=True, mitigation=True, mitigation_parameters=LONG_FREE_RUN), args.dist),
+            "attack, mitigated, up to 10 s, no envelope": run(Setup(scenario=sc, attack=True, mitigation=True, mitigation_parameters=LONG_FREE_RUN_NO_ENVELOPE), args.dist),
             "no attack, mitigation in the loop": run(Setup(scenario=sc, attack=False, mitigation=True), args.dist),
         }
         if sc == 1:

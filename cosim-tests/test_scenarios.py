@@ -15,17 +15,20 @@ T_STOP_ATTACK = 10.0
 # The free run bounded at 10 s instead of the default 2 s: on the paper's straight line
 # nothing maneuvers during the attack, so the whole chirp is mitigated.
 LONG_FREE_RUN = {"max_mitigation": 10.0}
+# The same without the plausibility envelope (the output is the free run itself).
+NO_ENVELOPE = {"max_mitigation": 10.0, "accel_limit": 0.0}
 
 # Largest deviation of the attacked robot from the no-attack run [m], from the demo.
 REFERENCE = {
     (1, "attacked"): 1.359,
     (1, "mitigated"): 0.007,
     (1, "mitigated, long free run"): 0.007,
-    (1, "mitigated, signal only"): 1.069,
-    (1, "mitigated, signal only, long free run"): 0.882,
+    (1, "mitigated, signal only"): 1.068,
+    (1, "mitigated, signal only, long free run"): 0.981,
     (2, "attacked"): 1.410,
-    (2, "mitigated"): 0.661,
-    (2, "mitigated, long free run"): 0.059,
+    (2, "mitigated"): 0.649,
+    (2, "mitigated, long free run"): 0.621,
+    (2, "mitigated, long free run, no envelope"): 0.059,
 }
 
 
@@ -38,6 +41,7 @@ def runs(dist):
         out[sc, "mitigated"] = run(Setup(scenario=sc, attack=True, mitigation=True), dist)
         out[sc, "mitigated, long free run"] = run(Setup(scenario=sc, mitigation_parameters=LONG_FREE_RUN), dist)
         out[sc, "mitigation only"] = run(Setup(scenario=sc, attack=False, mitigation=True), dist)
+    out[2, "mitigated, long free run, no envelope"] = run(Setup(scenario=2, mitigation_parameters=NO_ENVELOPE), dist)
     out[1, "mitigated, signal only"] = run(Setup(scenario=1, use_aux=False), dist)
     out[1, "mitigated, signal only, long free run"] = run(Setup(scenario=1, use_aux=False, mitigation_parameters=LONG_FREE_RUN), dist)
     return out
@@ -107,10 +111,10 @@ def test_alarm_covers_the_attack_and_clears_after_it(runs, scenario):
 
 
 def test_attack_estimate_reconstructs_the_injection(runs):
-    r = runs[2, "mitigated, long free run"]
+    r = runs[2, "mitigated, long free run, no envelope"]
     window = (r.time >= 3.1) & (r.time < T_STOP_ATTACK)
     err = r.link["attack_estimate"][window] - r.link["a"][window]
-    # Reference from the run that gives REFERENCE[2, "mitigated, long free run"]: the free
+    # Reference from the run that gives REFERENCE[2, "mitigated, long free run, no envelope"]: the free
     # run's straight line drifts by a few centimetres over the 7 s.
     assert no_worse(rms(err), 0.082)
 

@@ -17,13 +17,18 @@ def test_ssp_attack_then_mitigation(dist):
     assert np.abs(r["a"][attack]).max() > 3.5
     assert r["alarm"][attack].all()
     truth = 0.3 * (t - 0.1)  # the ramp as it arrives, two steps late
-    # The default bound (max_mitigation = 2 s): the free run for 2 s, then the measurement
-    # passes (degraded) until the chirp ends.
-    mitigating = (t >= 3.2) & (t < 5.0)
-    assert np.abs(r["y_corrected"][mitigating] - truth[mitigating]).max() < 0.05
-    degraded = (t >= 5.2) & (t < 10.0)
     # One more step of delay from AttackSource's output to FdiMitigation's.
     passed = np.roll(r["y_attacked"], 1)
+    # The default bound (max_mitigation = 2 s): the free run bounded by the plausibility
+    # envelope for 2 s, then the measurement passes (degraded) until the chirp ends. The
+    # chirp is outside the envelope for its first second (removed), and no output is ever
+    # farther from the truth than the measurement it replaces.
+    removed = (t >= 3.2) & (t < 4.2)
+    assert np.abs(r["y_corrected"][removed] - truth[removed]).max() < 0.05
+    mitigating = (t >= 3.2) & (t < 5.0)
+    error = np.abs(r["y_corrected"] - truth)[mitigating]
+    assert (error <= np.abs(passed - truth)[mitigating] + 1e-9).all()
+    degraded = (t >= 5.2) & (t < 10.0)
     np.testing.assert_array_equal(r["y_corrected"][degraded], passed[degraded])
     late = t > 11.0
     assert not r["alarm"][late].any()

@@ -62,6 +62,8 @@ pub mod vr {
     pub const TREND_WINDOW: u32 = 19;
     pub const LEVEL_SHIFT: u32 = 22;
     pub const MAX_DEAD_RECKONING: u32 = 23;
+    pub const ACCEL_LIMIT: u32 = 24;
+    pub const RECKON_HORIZON: u32 = 25;
     pub const Y_MEASURED: u32 = 20;
     pub const AUX_RATE: u32 = 21;
     pub const Y_CORRECTED: u32 = 30;
@@ -76,6 +78,9 @@ pub mod vr {
 
 /// Default `max_mitigation` [s], chosen from the campaign (README, "No harm").
 pub const DEFAULT_MAX_MITIGATION: f64 = 2.0;
+
+/// Default `reckon_horizon` [s], chosen from the campaign (README, "No harm").
+pub const DEFAULT_RECKON_HORIZON: f64 = 20.0;
 
 /// The folder of the learned models inside the FMU's `resources/`.
 pub const MODELS_DIR: &str = "models";
@@ -114,6 +119,8 @@ pub struct FdiMitigation {
     /// signal only and with the rate.
     max_mitigation: f64,
     max_dead_reckoning: f64,
+    /// Seconds: the time constant of the long-horizon dead reckoning (0 = off).
+    reckon_horizon: f64,
     /// Built at `fmi2ExitInitializationMode`, from the parameters.
     mitigator: Option<Mitigator>,
     y: f64,
@@ -170,6 +177,7 @@ impl FdiMitigation {
             sample_period: 0.05,
             max_mitigation: DEFAULT_MAX_MITIGATION,
             max_dead_reckoning: 0.0,
+            reckon_horizon: DEFAULT_RECKON_HORIZON,
             mitigator: None,
             y: 0.0,
             aux: 0.0,
@@ -330,8 +338,10 @@ impl FmuModel for FdiMitigation {
             Variable::integer_parameter("drift_window", vr::DRIFT_WINDOW, d.drift_window as i32, "Horizon in samples of the drift test (measurement against the forecast chained over this many samples); used only with use_aux_rate, 0 = off").integer_range(Some(0), Some(10_000)),
             Variable::real_parameter("max_mitigation", vr::MAX_MITIGATION, DEFAULT_MAX_MITIGATION, "s", "Longest an alarm may last; after it the output follows degraded_policy and status reports 2 (degraded) until the measurement is consistent with itself again. 0 = unbounded (a free run may then extrapolate for ever)").real_range(Some(0.0), None),
             Variable::real_parameter("max_dead_reckoning", vr::MAX_DEAD_RECKONING, 0.0, "s", "With use_aux_rate: longest an alarm may last (the forecast is dead reckoning from aux_rate, whose error grows only with the rate's own error); 0 = unbounded (default)").real_range(Some(0.0), None),
+            Variable::real_parameter("reckon_horizon", vr::RECKON_HORIZON, DEFAULT_RECKON_HORIZON, "s", "With use_aux_rate: time constant of the long-horizon dead reckoning (aux_rate integrated, pulled towards trusted measurements with this time constant); a measurement back in agreement with it ends an alarm, e.g. one raised by the end of a drift that came in too slowly to be seen. 0 = off").real_range(Some(0.0), None),
             Variable::integer_parameter("degraded_policy", vr::DEGRADED_POLICY, 0, "What the output does once an alarm outlasted max_mitigation: 0 = pass the measurement through (as without mitigation), 1 = hold the last output").integer_range(Some(0), Some(1)),
             Variable::real_parameter("rate_limit", vr::RATE_LIMIT, d.rate_limit, "", "Signal only: the largest rate (per second) the plant can give the measured quantity; an increment beyond it cannot end an alarm. Default: the robots' speed bound wheel_radius*wheel_speed_max = 2 m/s. 0 = no bound").real_range(Some(0.0), None),
+            Variable::real_parameter("accel_limit", vr::ACCEL_LIMIT, d.accel_limit, "", "Signal only: the acceleration (per second squared) the plausibility envelope allows the measured quantity beyond its motion before an alarm; in alarm the output is kept no farther from any value in the envelope than the measurement is (a measurement inside it passes, an attack larger than it is removed). 0 = no envelope (the output is the free run)").real_range(Some(0.0), None),
             Variable::integer_parameter("trend_window", vr::TREND_WINDOW, d.trend_window as i32, "Signal only: trusted samples whose straight-line slope a free run extrapolates").integer_range(Some(2), Some(100_000)),
             Variable::integer_parameter("level_shift", vr::LEVEL_SHIFT, 0, "Signal only, a jump after which the measurement moves as before: 0 = accept it after one sample (the end of an undetected ramp is taken at once, so nothing is made worse than without mitigation; a bias passes after its first sample), 1 = remove it until the measurement returns (biases removed; the end of an undetected ramp is held off too, which makes that run worse)").integer_range(Some(0), Some(1)),
             Variable::integer_parameter("warmup", vr::WARMUP, d.warmup as i32, "Samples before the detector may act").integer_range(Some(0), Some(100_000)),
@@ -363,7 +373,9 @@ impl FmuModel for FdiMitigation {
             vr::SAMPLE_PERIOD => self.sample_period,
             vr::MAX_MITIGATION => self.max_mitigation,
             vr::MAX_DEAD_RECKONING => self.max_dead_reckoning,
+            vr::RECKON_HORIZON => self.reckon_horizon,
             vr::RATE_LIMIT => c.rate_limit,
+            vr::ACCEL_LIMIT => c.accel_limit,
             vr::CUSUM_DRIFT => c.gate.drift,
             vr::CUSUM_THRESHOLD => c.gate.threshold,
             vr::JUMP_THRESHOLD => c.gate.jump,
@@ -395,6 +407,18 @@ impl FmuModel for FdiMitigation {
                     return Err(ModelError::invalid("rate_limit", x, "must be finite and >= 0"));
                 }
                 c.rate_limit = x
+            }
+            vr::RECKON_HORIZON => {
+                if !(x.is_finite() && x >= 0.0) {
+                    return Err(ModelError::invalid("reckon_horizon", x, "must be finite and >= 0"));
+                }
+                self.reckon_horizon = x
+            }
+            vr::ACCEL_LIMIT => {
+                if !(x.is_finite() && x >= 0.0) {
+                    return Err(ModelError::invalid("accel_limit", x, "must be finite and >= 0"));
+                }
+                c.accel_limit = x
             }
             vr::MAX_MITIGATION | vr::MAX_DEAD_RECKONING => {
                 let name = if r == vr::MAX_MITIGATION {
@@ -507,6 +531,7 @@ impl FmuModel for FdiMitigation {
         self.cfg.ar.rate_gain = self.sample_period;
         self.cfg.max_alarm = self.samples_of(self.max_mitigation);
         self.cfg.max_alarm_aux = self.samples_of(self.max_dead_reckoning);
+        self.cfg.reckon_horizon = self.samples_of(self.reckon_horizon);
         let m = self
             .build_mitigator()
             .map_err(|e| ModelError::Failed(format!("Invalid pipeline settings: {e}.")))?;

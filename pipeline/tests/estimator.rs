@@ -69,13 +69,32 @@ fn no_attack_no_alarm_and_output_is_the_measurement() {
     }
 }
 
-/// The defaults with the free run unbounded (the paper's 7 s chirp is mitigated whole).
+/// The defaults with the free run unbounded and no envelope (the paper's 7 s chirp on a
+/// straight line is mitigated whole).
 fn unbounded() -> MitigatorConfig {
+    MitigatorConfig {
+        max_alarm: 0,
+        accel_limit: 0.0,
+        ..MitigatorConfig::default()
+    }
+}
+
+/// The defaults with the alarm unbounded, the envelope on.
+fn unbounded_envelope() -> MitigatorConfig {
     MitigatorConfig {
         max_alarm: 0,
         ..MitigatorConfig::default()
     }
 }
+
+/// The largest error of the output while the chirp runs before the stop (0.3 s – 4 s),
+/// noise-free, with the envelope: measured 1.4e-14 (the chirp is outside the envelope and
+/// the free run is exact); a hull or margin that lets the chirp in shows here.
+const ENVELOPE_BEFORE_STOP: f64 = 1e-9;
+
+/// The last alarm sample [s] with the rate after a 0.02 m/s ramp ends at 10 s: measured
+/// 10.60 s; 20 % of the 0.6 s after the end more fails.
+const RECKONING_CLEARS_BY: f64 = 10.73;
 
 #[test]
 fn chirp_is_removed_and_the_alarm_clears_after_it() {
@@ -408,4 +427,93 @@ fn aux_mode_has_no_false_alarms_on_noisy_motion() {
         let e = m.step(x + 0.02 * noise.gaussian(), v);
         assert!(!e.alarm, "false alarm at sample {k} (score {})", e.score);
     }
+}
+
+/// The straight line until t = 4 s, then standing: the plant stops one second into the
+/// chirp, abruptly (the paper's route stops without braking).
+fn stop_at_4(t: f64) -> f64 {
+    40.0 - 0.48 * t.min(4.0)
+}
+
+#[test]
+fn in_alarm_the_output_is_never_farther_from_the_truth_than_the_measurement() {
+    // Noise-free, the alarm unbounded: the envelope holds the truth (a stop is one of its
+    // hypotheses), so every output is at most as far from it as the measurement.
+    let (out, alarm) = run(unbounded_envelope(), 400, 0.0, stop_at_4, chirp);
+    let mut removed: f64 = 0.0;
+    for k in 0..400 {
+        let t = k as f64 * TS;
+        let (truth, y) = (stop_at_4(t), stop_at_4(t) + chirp(t));
+        assert!(
+            (out[k] - truth).abs() <= (y - truth).abs() + 1e-9,
+            "t = {t}: {} vs {y}",
+            out[k]
+        );
+        if (3.3..4.0).contains(&t) {
+            removed = removed.max((out[k] - truth).abs());
+        }
+    }
+    assert!(alarm[61], "the chirp raises the alarm");
+    // Before the stop the chirp is outside the envelope and removed as by the free run.
+    assert!(
+        removed < ENVELOPE_BEFORE_STOP,
+        "largest error before the stop {removed}"
+    );
+    // The free run alone extrapolates past the stop for the rest of the chirp.
+    let (free, _) = run(unbounded(), 400, 0.0, stop_at_4, chirp);
+    let t = 9.95;
+    assert!(
+        (free[199] - stop_at_4(t)).abs() > 2.5,
+        "free run at {t} s: {}",
+        free[199]
+    );
+}
+
+#[test]
+fn with_the_rate_an_unseen_drift_that_ends_is_released_by_the_long_reckoning() {
+    // Moving at 0.48 m/s with exact odometry; a 0.02 m/s ramp from 3 s to 10 s, then gone.
+    let ramp = |t: f64| {
+        if (3.0..10.0).contains(&t) {
+            0.02 * (t - 3.0)
+        } else {
+            0.0
+        }
+    };
+    let aux = |reckon_horizon: usize| MitigatorConfig {
+        ar: ArConfig {
+            order: 2,
+            window: 60,
+            use_aux: true,
+            rate_gain: TS,
+        },
+        reckon_horizon,
+        ..MitigatorConfig::default()
+    };
+    let outcome = |cfg: MitigatorConfig| {
+        let mut m = Mitigator::new(cfg).unwrap();
+        let mut noise = Noise(13);
+        let mut last_alarm = 0.0;
+        let mut late_error: f64 = 0.0;
+        for k in 0..600 {
+            let t = k as f64 * TS;
+            let y = motion(t) + 0.02 * noise.gaussian();
+            let e = m.step(y + ramp(t), -0.48);
+            if e.alarm {
+                last_alarm = t;
+            }
+            if t >= 20.0 {
+                late_error = late_error.max((e.output - y).abs());
+            }
+        }
+        (last_alarm, late_error)
+    };
+    let (cleared, error) = outcome(aux(MitigatorConfig::default().reckon_horizon));
+    assert!(cleared < RECKONING_CLEARS_BY, "last alarm sample at {cleared} s");
+    assert_eq!(error, 0.0, "after the alarm the measurement passes");
+    // Without it the dead reckoning carries the drift's offset on and the alarm stays.
+    let (held, offset) = outcome(aux(0));
+    assert!(
+        held > 29.0 && offset > 0.05,
+        "without: last alarm {held} s, offset {offset}"
+    );
 }

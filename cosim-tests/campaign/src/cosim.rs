@@ -65,8 +65,11 @@ impl<M: FmuModel> Named<M> {
 
     fn set(&mut self, name: &str, value: Value) -> Result<(), String> {
         let vr = self.vr(name)?;
+        let real = matches!(self.vrs.get(name), Some((_, VarType::Real { .. })));
         let r = match value {
             Value::Real(x) => self.model.set_real(vr, x),
+            // A whole number given for a Real (`--set accel_limit=2`).
+            Value::Int(x) if real => self.model.set_real(vr, f64::from(x)),
             Value::Int(x) => self.model.set_integer(vr, x),
             Value::Bool(x) => self.model.set_boolean(vr, x),
         };

@@ -89,6 +89,10 @@ pub struct GateState {
     pub alarm_len: usize,
     /// Consecutive consistent samples while in alarm.
     pub clear_count: usize,
+    /// Signal only: the last value before the alarm, where the plausibility envelope
+    /// starts, and the samples between it and the alarm's first sample (leaked ones).
+    pub anchor: f64,
+    pub anchor_lead: usize,
 }
 
 impl GateState {

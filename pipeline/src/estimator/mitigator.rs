@@ -65,6 +65,19 @@ pub struct MitigatorConfig {
     /// Signal only: what a level shift (a jump after which the measurement moves as the
     /// plant did) is taken for.
     pub level_shift: LevelShift,
+    /// Signal only: the acceleration (signal units per unit of the rate squared, m/s² with
+    /// `rate_gain` = T_s) the plausibility envelope allows the plant beyond the motion
+    /// before the alarm. In alarm the output is kept where it can be no farther from the
+    /// true value than the measurement is, as long as the true value lies in the envelope
+    /// ([`Mitigator::envelope`]). 0 = no envelope: the output is the free run.
+    pub accel_limit: f64,
+    /// With the rate: the time constant, in samples, of the long-horizon dead reckoning,
+    /// the rate integrated and pulled towards trusted measurements by 1/horizon of the
+    /// residual per sample (by 1/n for the n-th sample of the warm-up: a plain mean).
+    /// A measurement back in agreement with it ends an alarm even where the short forecast
+    /// disagrees: the forecast may start from a drift that came in too slowly to be seen,
+    /// whose end raised the alarm. 0 = off.
+    pub reckon_horizon: usize,
 }
 
 /// Signal only, a jump followed by a measurement that moves as the plant did is either the
@@ -124,6 +137,8 @@ impl Default for MitigatorConfig {
             trend_window: 20,
             rate_limit: 2.0,
             level_shift: LevelShift::Accept,
+            accel_limit: 0.5,
+            reckon_horizon: 400,
         }
     }
 }
@@ -170,6 +185,9 @@ impl MitigatorConfig {
         if !(self.rate_limit.is_finite() && self.rate_limit >= 0.0) {
             return err(format!("Expected rate_limit >= 0, got {}", self.rate_limit));
         }
+        if !(self.accel_limit.is_finite() && self.accel_limit >= 0.0) {
+            return err(format!("Expected accel_limit >= 0, got {}", self.accel_limit));
+        }
         if self.trend_window < 2 {
             return err(format!("Expected trend_window >= 2, got {}", self.trend_window));
         }
@@ -203,6 +221,9 @@ pub struct Evaluation {
     /// Re-synchronised: the newest committed samples that were consistent measurements
     /// become trusted history again, so the forecaster continues from the measurement.
     accept_back: usize,
+    /// Cleared by the long-horizon reckoning: the history is rewritten from it (samples
+    /// that agree with it are taken as measured, the others replaced by it).
+    reckon_rewrite: bool,
     gate: GateState,
     /// The plugged-in forecaster's residual `ỹ_t − ŷ_t` on a trusted sample, for its σ̂
     /// (NaN otherwise).
@@ -263,6 +284,7 @@ impl Evaluation {
             replace: 0,
             rebase: 0.0,
             accept_back: 0,
+            reckon_rewrite: false,
             committed: f64::NAN,
             gate,
             residual: f64::NAN,
@@ -284,6 +306,7 @@ impl Evaluation {
             replace: 0,
             rebase: 0.0,
             accept_back: 0,
+            reckon_rewrite: false,
             committed: f64::NAN,
             gate,
             residual: f64::NAN,
@@ -316,6 +339,10 @@ pub struct Mitigator {
     resid_var: f64,
     resid_count: u64,
     cached: Option<(u64, f64)>,
+    /// The long-horizon dead reckoning (NaN before the first sample), and the trusted
+    /// samples that placed it.
+    reckoned: f64,
+    reckon_count: u64,
 }
 
 impl Mitigator {
@@ -362,6 +389,8 @@ impl Mitigator {
             resid_var: 0.0,
             resid_count: 0,
             cached: None,
+            reckoned: f64::NAN,
+            reckon_count: 0,
             cfg,
         })
     }
@@ -474,6 +503,46 @@ impl Mitigator {
         self.drift_var.sqrt().max(self.cfg.gate.sigma_floor)
     }
 
+    /// With the rate: the long-horizon dead reckoning of the next sample (NaN when off or
+    /// before the first sample).
+    fn reckoned_next(&self, u: f64) -> f64 {
+        if !self.cfg.ar.use_aux || self.cfg.reckon_horizon == 0 {
+            return f64::NAN;
+        }
+        self.reckoned + self.cfg.ar.rate_gain * u
+    }
+
+    /// Whether `y` agrees with the long-horizon dead reckoning, within `clear` times σ̂ (the
+    /// spread of trusted residuals about the reckoning would take in any drift it absorbed),
+    /// once a warm-up's worth of trusted samples has placed it.
+    fn agrees_with_reckoning(&self, y: f64, u: f64) -> bool {
+        let r = self.reckoned_next(u);
+        r.is_finite() && self.reckon_count >= self.cfg.warmup.max(1) as u64 && (y - r).abs() <= self.reckon_band()
+    }
+
+    fn reckon_band(&self) -> f64 {
+        self.cfg.gate.clear * self.sigma()
+    }
+
+    /// Rewrites the history from the long-horizon reckoning, run backwards from the newest
+    /// committed sample: a sample whose measurement agrees with it is measured again, any
+    /// other (the drift the alarm's forecast started from) takes the reckoned value.
+    fn rewrite_from_reckoning(&mut self) {
+        let band = self.reckon_band();
+        let mut r = self.reckoned;
+        for b in 0..self.history.len() {
+            let s = self.history.get_mut(b);
+            if s.raw.is_finite() && (s.raw - r).abs() <= band {
+                s.z = s.raw;
+                s.measured = true;
+            } else {
+                s.z = r;
+                s.measured = false;
+            }
+            r -= self.cfg.ar.rate_gain * s.u;
+        }
+    }
+
     /// The measurement's own one-step prediction from the raw history (NaN if unavailable).
     fn raw_prediction(&self, u: f64) -> f64 {
         let h = &self.history;
@@ -489,8 +558,55 @@ impl Mitigator {
     pub fn evaluate(&mut self, y: f64, u: f64) -> Evaluation {
         let (y, u) = (admitted(y), self.rate(u));
         let mut e = self.evaluate_admitted(y, u);
+        self.bound_by_envelope(&mut e, y);
         e.make_finite(self.last_output(), y);
         e
+    }
+
+    /// Signal only, the range `[lo, hi]` the true value can be in at this sample of an
+    /// alarm, if the plant's motion changed at most by `accel_limit` since the anchor:
+    /// between "standing at the anchor" and "moving on at the free run's slope" (a stop, a
+    /// turn away from this axis), widened by the free run's spread and by `a·t²/2` (a
+    /// start, a speed-up). None when the envelope is off or not in alarm.
+    pub fn envelope(&self, gate: &GateState) -> Option<(f64, f64)> {
+        let a = self.cfg.accel_limit;
+        if a <= 0.0 || !gate.alarm || !self.trend_active() || !gate.anchor.is_finite() {
+            return None;
+        }
+        let n = gate.anchor_lead + gate.alarm_len;
+        let t = n as f64 * self.cfg.ar.rate_gain;
+        let moved = gate.anchor + n as f64 * gate.slope;
+        let margin = self.cfg.gate.clear * self.free_run_sigma(n) + 0.5 * a * t * t;
+        Some((gate.anchor.min(moved) - margin, gate.anchor.max(moved) + margin))
+    }
+
+    /// In alarm with an envelope, the output moves from the free run towards the
+    /// measurement just as far as needed for it to be no farther from any value in the
+    /// envelope than the measurement is: a measurement inside the envelope passes; one
+    /// beyond `hi` allows outputs in `[max(lo, 2·hi − y), hi]` (symmetrically below `lo`),
+    /// and the free run is clamped into that range. An attack larger than the envelope is
+    /// removed as by the free run; a smaller one, or a plant that maneuvered, passes.
+    /// The history keeps the free run.
+    fn bound_by_envelope(&self, e: &mut Evaluation, y: f64) {
+        // A sample the alarm lets pass on purpose (the jump that raised it, with
+        // `LevelShift::Accept`) has its committed value set already.
+        if e.status != Status::Mitigating || !y.is_finite() || !e.committed.is_nan() {
+            return;
+        }
+        let Some((lo, hi)) = self.envelope(&e.gate) else {
+            return;
+        };
+        let free = e.output;
+        let output = if y > hi {
+            free.clamp(lo.max(2.0 * hi - y), hi)
+        } else if y < lo {
+            free.clamp(lo, hi.min(2.0 * lo - y))
+        } else {
+            y
+        };
+        e.committed = free;
+        e.output = output;
+        e.attack_estimate = y - output;
     }
 
     /// The rate a sample uses: `u` when the rate is used and `u` is finite and within
@@ -545,6 +661,7 @@ impl Mitigator {
             let mut gate = gate;
             if !gate.alarm {
                 gate.raise();
+                gate.anchor = self.last_output();
                 if self.trend_active() {
                     gate.slope = self.trend_slope(0);
                     return Evaluation::untrusted(
@@ -683,6 +800,8 @@ impl Mitigator {
         gate.evidence = true;
         gate.alarm_len = 1;
         gate.free_len = 1;
+        gate.anchor = self.last_output_before(leaked);
+        gate.anchor_lead = leaked;
         if self.trend_active() && self.probation > 0 {
             // Soon after a degraded alarm the trusted history may hold the attack: a free
             // run would start from it, so this alarm is degraded from its first sample.
@@ -752,7 +871,18 @@ impl Mitigator {
                 gate.drift.neg = gate.drift.neg.min(2.0 * cfg.gate.threshold);
                 consistent &= gate.drift.largest() < cfg.gate.threshold;
             }
-            return self.count_towards_clearing(gate, consistent, y, prediction, score, prediction);
+            // Back where the long-horizon reckoning has it: the alarm may have been raised
+            // by the end of a drift that came in unseen, which the forecast carries on.
+            // Only where the measurement is nearer to the reckoning than half the forecast
+            // is: a drift still running (the forecast nearer) keeps the alarm.
+            let r = self.reckoned_next(u);
+            let reckoned =
+                self_consistent && self.agrees_with_reckoning(y, u) && (y - r).abs() < 0.5 * (prediction - r).abs();
+            let e = self.count_towards_clearing(gate, consistent || reckoned, y, prediction, score, prediction);
+            return Evaluation {
+                reckon_rewrite: e.trusted && reckoned,
+                ..e
+            };
         }
         let plausible =
             cfg.rate_limit <= 0.0 || increment.abs() <= cfg.rate_limit * cfg.ar.rate_gain + cfg.gate.clear * sigma;
@@ -785,7 +915,13 @@ impl Mitigator {
                 };
                 let band = cfg.gate.clear * self.free_run_sigma(gate.free_len);
                 let near = (y - prediction).abs() <= band;
-                self.count_towards_clearing(gate, near && moves_like_a_plant, y, prediction, score, output)
+                let mut e = self.count_towards_clearing(gate, near && moves_like_a_plant, y, prediction, score, output);
+                if carried && e.status == Status::Mitigating {
+                    // Committed as it is output: the envelope bounds free runs only, and
+                    // holding a bias off is what `Remove` asks for.
+                    e.committed = e.output;
+                }
+                e
             }
         }
     }
@@ -957,6 +1093,9 @@ impl Mitigator {
                 s.measured = true;
             }
         }
+        if e.reckon_rewrite {
+            self.rewrite_from_reckoning();
+        }
         if e.rebase != 0.0 && !self.history.is_empty() {
             // The newest sample (the jump) is taken as measured, the older ones move to it.
             let newest = self.history.get_mut(0);
@@ -991,6 +1130,7 @@ impl Mitigator {
         if e.gate.alarm {
             self.slope_memory = e.gate.slope;
         }
+        self.advance_reckoning(e, y, u);
         if self.gate.degraded && !e.gate.alarm {
             self.probation = PROBATION_ALARMS * self.cfg.max_alarm.max(1);
         } else {
@@ -999,11 +1139,40 @@ impl Mitigator {
         self.gate = e.gate;
         self.samples += 1;
         self.cached = None;
-        if measured || e.replace > 0 || e.rebase != 0.0 || e.accept_back > 0 {
+        if measured || e.replace > 0 || e.rebase != 0.0 || e.accept_back > 0 || e.reckon_rewrite {
             self.ar.fit(&self.history);
         }
         if let Some(f) = self.learned.as_mut() {
             f.observe(&self.history, self.samples);
+        }
+    }
+
+    /// The long-horizon dead reckoning moves by the rate and, on a trusted measurement, by
+    /// 1/horizon of its residual.
+    fn advance_reckoning(&mut self, e: &Evaluation, y: f64, u: f64) {
+        let next = self.reckoned_next(u);
+        if !self.cfg.ar.use_aux || self.cfg.reckon_horizon == 0 {
+            return;
+        }
+        if !next.is_finite() {
+            // The first sample, or one after a state without it.
+            if y.is_finite() {
+                self.reckoned = y;
+            }
+            return;
+        }
+        self.reckoned = next;
+        if e.trusted && y.is_finite() {
+            let r = y - next;
+            self.reckon_count += 1;
+            // A plain mean of the trusted residuals over the warm-up, then exponential (a
+            // drift too slow to be seen moves it only by 1/horizon of its offset per sample).
+            let pull = if self.reckon_count <= self.cfg.warmup as u64 {
+                1.0 / self.reckon_count as f64
+            } else {
+                1.0 / self.cfg.reckon_horizon as f64
+            };
+            self.reckoned += pull * r;
         }
     }
 
@@ -1029,6 +1198,8 @@ impl Mitigator {
             resid_count: self.resid_count,
             slope_memory: self.slope_memory,
             probation: self.probation,
+            reckoned: self.reckoned,
+            reckon_count: self.reckon_count,
             forecaster: self.learned.as_ref().map(|f| f.export_state()),
         }
     }
@@ -1043,16 +1214,26 @@ impl Mitigator {
             .iter()
             .all(|x| x.z.is_finite() && x.u.is_finite() && !x.raw.is_infinite())
             && s.coef.iter().all(|c| c.is_finite())
-            && [s.sigma, g.slope, g.step.pos, g.step.neg, g.drift.pos, g.drift.neg]
-                .iter()
-                .all(|x| x.is_finite())
-            && [s.drift_var, s.resid_var, s.slope_memory].iter().all(|x| x.is_finite());
+            && [
+                s.sigma,
+                g.slope,
+                g.step.pos,
+                g.step.neg,
+                g.drift.pos,
+                g.drift.neg,
+                g.anchor,
+            ]
+            .iter()
+            .all(|x| x.is_finite())
+            && [s.drift_var, s.resid_var, s.slope_memory].iter().all(|x| x.is_finite())
+            && !s.reckoned.is_infinite();
         let counters = [
             g.free_len,
             g.alarm_len,
             g.clear_count,
             g.step.run,
             g.drift.run,
+            g.anchor_lead,
             s.probation,
         ];
         if !finite || counters.iter().any(|&n| n > MAX_COUNTER) || s.sigma < 0.0 {
@@ -1091,6 +1272,8 @@ impl Mitigator {
         self.resid_count = s.resid_count;
         self.slope_memory = s.slope_memory;
         self.probation = s.probation;
+        self.reckoned = s.reckoned;
+        self.reckon_count = s.reckon_count;
         self.cached = None;
         Ok(())
     }
@@ -1117,5 +1300,9 @@ pub struct MitigatorState {
     pub slope_memory: f64,
     /// Samples left during which a new alarm is degraded at once.
     pub probation: usize,
+    /// The long-horizon dead reckoning (NaN before the first sample) and the trusted samples
+    /// that placed it.
+    pub reckoned: f64,
+    pub reckon_count: u64,
     pub forecaster: Option<Vec<f64>>,
 }
