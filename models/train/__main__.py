@@ -2,7 +2,7 @@
 
 1. `forecasters`   the five networks, AR(p), persistence; ONNX + parity tensors
 2. `classifier`    the complexity classifier CNN at ζ = 32, 64, 128 and 227 (227 with --threads 1)
-3. `times`         `cargo run --release -p fdi-models --bin measure-times` (Rust/tract)
+3. `times`         `cargo run --release -p fdi-tools --bin measure-times` (Rust/tract)
 4. `sweep-times`   tract time at ζ = 227 on an untrained export (not committed; measured before
                    ζ = 227 was trained, kept in results.json for comparison)
 5. `select`        assignment (eq 3.12), τ_c, selection (eq 3.13) -> models/selection.json
@@ -29,7 +29,7 @@ STEPS = {
 
 
 def times(argv):
-    cmd = ["cargo", "run", "--release", "-q", "-p", "fdi-models", "--bin", "measure-times", "--", *argv]
+    cmd = ["cargo", "run", "--release", "-q", "-p", "fdi-tools", "--bin", "measure-times", "--", *argv]
     print("$", " ".join(cmd), flush=True)
     subprocess.run(cmd, cwd=REPO, check=True, env=os.environ.copy())
 

@@ -32,7 +32,7 @@ def generate(zeta: int, seed: int = SEED) -> Path:
     if manifest.exists() and json.loads(manifest.read_text())["seed"] == seed:
         return out
     out.mkdir(parents=True, exist_ok=True)
-    cmd = ["cargo", "run", "--release", "-q", "-p", "fdi-pipeline", "--bin", "stage1", "--",
+    cmd = ["cargo", "run", "--release", "-q", "-p", "fdi-tools", "--bin", "stage1", "--",
            "generate", "--out", str(out), "--zeta", str(zeta), "--seed", str(seed)]
     print("$", " ".join(cmd), flush=True)
     subprocess.run(cmd, cwd=REPO, check=True, env=os.environ.copy())

@@ -3,7 +3,7 @@ evaluation of the stacked framework on the switching test series; writes
 models/selection.json and the section `selection` of models/results.json.
 
 Inputs: out/models/predictions.npz and classifier_zeta<Z>.npz (the training steps),
-models/times.json (`cargo run --release -p fdi-models --bin measure-times`).
+models/times.json (`cargo run --release -p fdi-tools --bin measure-times`).
 
 Eq 3.12 normalisation. For level i, R̃_l = (RMSE_l − min_m RMSE_m) / (max_m RMSE_m −
 min_m RMSE_m) over the candidate base models m, and T̃_l the same min-max rescaling of
@@ -200,7 +200,7 @@ def main(argv=None):
     config = {
         "format_version": 1,
         "generated_by": "python -m models.train select",
-        "data": {"generator": "cargo run --release -p fdi-pipeline --bin stage1 -- generate",
+        "data": {"generator": "cargo run --release -p fdi-tools --bin stage1 -- generate",
                  "seed": data.manifest(zeta)["seed"], "code_version": data.manifest(zeta)["code_version"]},
         "window": WINDOW,
         "horizon": HORIZON,
@@ -225,7 +225,7 @@ def main(argv=None):
         "selection": {"tau_c": taus, "fallback": names,
                       "rule": f"tau_c^i: smallest threshold with validation precision >= {TAU_PRECISION} "
                               "for images classified as level i (eq 3.13)"},
-        "times": {"command": "cargo run --release -p fdi-models --bin measure-times", "unit": "us"},
+        "times": {"command": "cargo run --release -p fdi-tools --bin measure-times", "unit": "us"},
     }
     save_json(SELECTION, config)
     update_results("selection", {"zeta": zeta, "epsilon": args.epsilon, "assignment": assignment, "tau_c": taus,

@@ -29,7 +29,7 @@ def main(argv=None):
             torch.onnx.export(model, (torch.zeros(1, 8, z, z),), str(path), input_names=["image"],
                               output_names=["confidence"], opset_version=ex.OPSET, dynamo=True,
                               external_data=False)
-    cmd = ["cargo", "run", "--release", "-q", "-p", "fdi-models", "--bin", "measure-times", "--",
+    cmd = ["cargo", "run", "--release", "-q", "-p", "fdi-tools", "--bin", "measure-times", "--",
            "--models", str(root), "--seconds", str(args.seconds)]
     print("$", " ".join(cmd), flush=True)
     subprocess.run(cmd, cwd=REPO, check=True, env=os.environ.copy())

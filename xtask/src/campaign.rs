@@ -60,56 +60,63 @@ fn trace(index: usize, path: &Path, scope: Scope, options: &Options) -> Result<(
     write(path, &doc.to_string())
 }
 
-pub fn main(args: &[String], root: &Path) -> Result<(), String> {
-    let mut trace_case: Option<(usize, PathBuf)> = None;
-    let mut full = false;
-    let smoke = args.iter().any(|a| a == "--smoke");
-    let scope = if smoke { Scope::Smoke } else { Scope::Full };
-    let mut out = root.join(if smoke { "out/campaign-smoke" } else { "out/campaign" });
-    let mut threads = std::thread::available_parallelism().map_or(2, |n| n.get());
+/// `cargo xtask campaign`: the no-harm campaign, or one case of it traced.
+#[derive(clap::Args)]
+pub struct CampaignArgs {
+    /// The smoke subset (two routes, one seed) instead of the full matrix.
+    #[arg(long)]
+    smoke: bool,
+    /// Output folder (default out/campaign, or out/campaign-smoke).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Worker threads (default: the machine's parallelism).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Gives FdiMitigation a parameter value, NAME=VALUE (repeatable).
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_setting)]
+    set: Vec<(String, Value)>,
+    /// Writes case N's setup and its run, sample by sample, as JSON to FILE.
+    #[arg(long, num_args = 2, value_names = ["N", "FILE"])]
+    trace: Option<Vec<String>>,
+    /// With --trace: N indexes the full matrix (out/campaign/attacked.csv rows), not the smoke subset.
+    #[arg(long)]
+    full: bool,
+}
+
+/// `NAME=VALUE`: an integer, a boolean or a real, by how VALUE reads.
+fn parse_setting(kv: &str) -> Result<(String, Value), String> {
+    let (name, value) = kv.split_once('=').ok_or("expected NAME=VALUE")?;
+    let value = if let Ok(i) = value.parse::<i32>() {
+        Value::Int(i)
+    } else if let Ok(b) = value.parse::<bool>() {
+        Value::Bool(b)
+    } else {
+        Value::Real(value.parse().map_err(|e| format!("{kv}: {e}"))?)
+    };
+    Ok((name.to_string(), value))
+}
+
+pub fn main(args: CampaignArgs, root: &Path) -> Result<(), String> {
     let mut options = Options::default();
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "--trace" => {
-                let n = it
-                    .next()
-                    .and_then(|s| s.parse().ok())
-                    .ok_or("--trace needs a case number")?;
-                let file = it.next().ok_or("--trace needs an output file")?;
-                trace_case = Some((n, PathBuf::from(file)));
-            }
-            "--full" => full = true,
-            "--out" => out = PathBuf::from(it.next().ok_or("--out needs a folder")?),
-            "--threads" => {
-                threads = it
-                    .next()
-                    .and_then(|s| s.parse().ok())
-                    .ok_or("--threads needs a number")?
-            }
-            "--smoke" => {}
-            "--set" => {
-                let kv = it.next().ok_or("--set needs NAME=VALUE")?;
-                let (name, value) = kv.split_once('=').ok_or("--set needs NAME=VALUE")?;
-                let value = if let Ok(i) = value.parse::<i32>() {
-                    Value::Int(i)
-                } else if let Ok(b) = value.parse::<bool>() {
-                    Value::Bool(b)
-                } else {
-                    Value::Real(value.parse().map_err(|e| format!("--set {kv}: {e}"))?)
-                };
-                // Parameters live for the whole run; leaking the name keeps `Options` simple.
-                options
-                    .mitigation
-                    .push((Box::leak(name.to_string().into_boxed_str()), value));
-            }
-            other => return Err(format!("unknown campaign argument {other}")),
-        }
+    for (name, value) in args.set {
+        // Parameters live for the whole run; leaking the name keeps `Options` simple.
+        options.mitigation.push((Box::leak(name.into_boxed_str()), value));
     }
-    if let Some((n, file)) = trace_case {
-        let scope = if full { Scope::Full } else { Scope::Smoke };
-        return trace(n, &file, scope, &options);
+    if let Some(trace_args) = args.trace {
+        let n = trace_args[0]
+            .parse()
+            .map_err(|e| format!("--trace needs a case number, got {:?}: {e}", trace_args[0]))?;
+        let scope = if args.full { Scope::Full } else { Scope::Smoke };
+        return trace(n, Path::new(&trace_args[1]), scope, &options);
     }
+    let smoke = args.smoke;
+    let scope = if smoke { Scope::Smoke } else { Scope::Full };
+    let out = args
+        .out
+        .unwrap_or_else(|| root.join(if smoke { "out/campaign-smoke" } else { "out/campaign" }));
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()));
     std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
     let start = Instant::now();
     let results = campaign(scope, threads, &options)?;

@@ -15,6 +15,8 @@ mod zip;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
+use clap::{Parser, Subcommand};
+
 use fdi_mitigation::{FdiMitigation, MODELS_DIR};
 use fmi_export::{xml::model_description, FmuModel};
 use plant::{AttackSource, RobotFormation};
@@ -160,20 +162,36 @@ fn package(out: &Path) -> Result<(), String> {
     Ok(())
 }
 
+/// Project tasks: model descriptions, packaging, benchmarks, the no-harm campaign.
+#[derive(Parser)]
+#[command(name = "cargo xtask")]
+struct Cli {
+    #[command(subcommand)]
+    task: Task,
+}
+
+#[derive(Subcommand)]
+enum Task {
+    /// Writes modelDescription/*.xml from the variable tables.
+    ModelDescription,
+    /// Builds the release libraries and writes the FMUs and the SSP.
+    Package {
+        /// Output folder (default: dist in the repository).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Prints the cost of one fmi2DoStep of each FMU.
+    BenchSteps,
+    /// Runs the no-harm campaign (cosim-tests/campaign).
+    Campaign(campaign::CampaignArgs),
+}
+
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let result = match args.first().map(String::as_str) {
-        Some("model-description") => write_model_descriptions(),
-        Some("bench-steps") => bench::run(),
-        Some("campaign") => campaign::main(&args[1..], &root()),
-        Some("package") => {
-            let out = match args.get(1).map(String::as_str) {
-                Some("--out") => args.get(2).map(PathBuf::from).unwrap_or_else(|| root().join("dist")),
-                _ => root().join("dist"),
-            };
-            package(&out)
-        }
-        _ => Err("usage: cargo xtask model-description | package [--out DIR] | bench-steps | campaign [--smoke] [--out DIR] [--threads N]".into()),
+    let result = match Cli::parse().task {
+        Task::ModelDescription => write_model_descriptions(),
+        Task::BenchSteps => bench::run(),
+        Task::Campaign(args) => campaign::main(args, &root()),
+        Task::Package { out } => package(&out.unwrap_or_else(|| root().join("dist"))),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -5,7 +5,7 @@
 //! selection config (`selection.json`, written by `models/train`) names every model with
 //! its sha256, input channels and normalisation, the per-level assignment (eq 3.12), the
 //! confidence thresholds τ_c (eq 3.13) and the inference times measured here by
-//! `cargo run --release -p fdi-models --bin measure-times`.
+//! `cargo run --release -p fdi-tools --bin measure-times`.
 //!
 //! Models are parsed and optimised once ([`ModelStack::load`]), never per step; each
 //! prediction runs on a fresh tract state, so no recurrent state leaks between windows.

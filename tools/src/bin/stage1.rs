@@ -4,12 +4,14 @@
 //! Typical usage:
 //!
 //! ```text
-//! cargo run --release -p fdi-pipeline --bin stage1 -- figures [--seed N]
-//! cargo run --release -p fdi-pipeline --bin stage1 -- generate --out DIR [--zeta 64] [--seed N]
+//! cargo run --release -p fdi-tools --bin stage1 -- figures [--seed N]
+//! cargo run --release -p fdi-tools --bin stage1 -- generate --out DIR [--zeta 64] [--seed N]
 //! ```
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
 
 use fdi_pipeline::stage1::benchmark_data::{generate, BenchmarkConfig, LabelledSeries, SignalClass};
 use fdi_pipeline::stage1::cwt::scales::bounds;
@@ -444,60 +446,48 @@ fn generate_cmd(out: &Path, zeta: usize, seed: u64) -> std::io::Result<()> {
     Ok(())
 }
 
-fn usage() -> ExitCode {
-    eprintln!("usage: stage1 figures [--seed N]\n       stage1 generate --out DIR [--zeta N] [--seed N]");
-    ExitCode::from(2)
+/// Stage I: the paper's figures on our data, and the benchmark data set for training.
+#[derive(Parser)]
+#[command(name = "stage1")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Prints the Stage I figures (entropies, levels, confusion matrices).
+    Figures {
+        /// Seed of the benchmark data.
+        #[arg(long, default_value_t = BenchmarkConfig::default().seed)]
+        seed: u64,
+    },
+    /// Writes the benchmark data set (images, series, labels) for training.
+    Generate {
+        /// The folder to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Images per stack ζ (at least 4).
+        #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u64).range(4..))]
+        zeta: u64,
+        /// Seed of the benchmark data.
+        #[arg(long, default_value_t = BenchmarkConfig::default().seed)]
+        seed: u64,
+    },
 }
 
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let mut seed = BenchmarkConfig::default().seed;
-    let mut zeta = 64usize;
-    let mut out: Option<PathBuf> = None;
-    let mut i = 1;
-    while i < args.len() {
-        let value = args.get(i + 1);
-        match (args[i].as_str(), value) {
-            ("--seed", Some(v)) => match v.parse() {
-                Ok(s) => seed = s,
-                Err(_) => {
-                    eprintln!("Expected an integer after --seed, got {v:?}");
-                    return ExitCode::from(2);
-                }
-            },
-            ("--zeta", Some(v)) => match v.parse() {
-                Ok(z) if z >= 4 => zeta = z,
-                _ => {
-                    eprintln!("Expected an integer >= 4 after --zeta, got {v:?}");
-                    return ExitCode::from(2);
-                }
-            },
-            ("--out", Some(v)) => out = Some(PathBuf::from(v)),
-            (a, _) => {
-                eprintln!("Unexpected argument {a:?}");
-                return usage();
-            }
-        }
-        i += 2;
-    }
-    match args.first().map(String::as_str) {
-        Some("figures") => {
+    match Cli::parse().command {
+        Command::Figures { seed } => {
             figures(seed);
             ExitCode::SUCCESS
         }
-        Some("generate") => {
-            let Some(out) = out else {
-                eprintln!("generate needs --out DIR");
-                return usage();
-            };
-            match generate_cmd(&out, zeta, seed) {
-                Ok(()) => ExitCode::SUCCESS,
-                Err(e) => {
-                    eprintln!("generate failed writing {}: {e}", out.display());
-                    ExitCode::FAILURE
-                }
+        Command::Generate { out, zeta, seed } => match generate_cmd(&out, zeta as usize, seed) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("generate failed writing {}: {e}", out.display());
+                ExitCode::FAILURE
             }
-        }
-        _ => usage(),
+        },
     }
 }

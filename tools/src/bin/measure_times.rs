@@ -5,13 +5,14 @@
 //! `python -m models.train select` reads for the assignment of eq 3.12):
 //!
 //! ```text
-//! cargo run --release -p fdi-models --bin measure-times
-//! cargo run --release -p fdi-models --bin measure-times -- --models models --seconds 2
+//! cargo run --release -p fdi-tools --bin measure-times
+//! cargo run --release -p fdi-tools --bin measure-times -- --models models --seconds 2
 //! ```
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
+use clap::Parser;
 use fdi_models::forecaster::{least_squares_ar, Forecaster};
 use fdi_models::OnnxModel;
 use serde_json::{json, Map, Value};
@@ -19,33 +20,20 @@ use serde_json::{json, Map, Value};
 const WINDOW: usize = 60;
 const MAX_AR_ORDER: usize = 8;
 
+/// Measures the single-call inference time of every base model and classifier (tract,
+/// one thread, a fresh state per call) and writes them as JSON.
+#[derive(Parser)]
+#[command(name = "measure-times")]
 struct Args {
+    /// The models folder (with onnx/ and selection.json).
+    #[arg(long, default_value = "models")]
     models: PathBuf,
+    /// Where to write the times (default: times.json in the models folder).
+    #[arg(long)]
     out: Option<PathBuf>,
+    /// Measuring budget per model, in seconds.
+    #[arg(long, default_value_t = 1.0)]
     seconds: f64,
-}
-
-fn parse_args() -> Result<Args, String> {
-    let mut args = Args {
-        models: PathBuf::from("models"),
-        out: None,
-        seconds: 1.0,
-    };
-    let mut it = std::env::args().skip(1);
-    while let Some(flag) = it.next() {
-        let mut value = || it.next().ok_or_else(|| format!("Expected a value after {flag}"));
-        match flag.as_str() {
-            "--models" => args.models = PathBuf::from(value()?),
-            "--out" => args.out = Some(PathBuf::from(value()?)),
-            "--seconds" => args.seconds = value()?.parse().map_err(|e| format!("--seconds: {e}"))?,
-            other => {
-                return Err(format!(
-                    "Unexpected argument {other:?}\nusage: measure-times [--models DIR] [--out FILE] [--seconds S]"
-                ))
-            }
-        }
-    }
-    Ok(args)
 }
 
 /// Runs `f` for about `budget` after a warm-up; returns per-call statistics in µs.
@@ -88,13 +76,7 @@ fn signal(n: usize) -> Vec<f64> {
 }
 
 fn main() {
-    let args = match parse_args() {
-        Ok(a) => a,
-        Err(e) => {
-            eprintln!("{e}");
-            std::process::exit(2);
-        }
-    };
+    let args = Args::parse();
     if let Err(e) = run(&args) {
         eprintln!("measure-times: {e}");
         std::process::exit(1);
@@ -158,7 +140,7 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         times.insert(name, stats);
     }
     let report = json!({
-        "command": "cargo run --release -p fdi-models --bin measure-times",
+        "command": "cargo run --release -p fdi-tools --bin measure-times",
         "unit": "µs per single call, one thread, fresh state per call",
         "threads": 1,
         "available_parallelism": std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
