@@ -15,7 +15,6 @@ pub mod classifier;
 pub mod config;
 pub mod error;
 pub mod forecaster;
-pub mod npy;
 pub mod online;
 pub mod onnx;
 pub mod stack;

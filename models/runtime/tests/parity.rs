@@ -50,7 +50,7 @@ fn every_classifier_matches_pytorch() {
     let config = config();
     assert!(!config.classifiers.is_empty());
     for spec in &config.classifiers {
-        let mut classifier = Classifier::new(spec, &verified_bytes(&models_dir(), &spec.onnx).unwrap()).unwrap();
+        let classifier = Classifier::new(spec, &verified_bytes(&models_dir(), &spec.onnx).unwrap()).unwrap();
         let x = tensor(&spec.tensors.input);
         let y = tensor(&spec.tensors.output);
         let per_image = spec.channels * spec.zeta * spec.zeta;

@@ -12,7 +12,7 @@
 //! makes training data), [`Stage1Stream`] runs them one sample at a time (the
 //! FMU path); the two produce bit-identical [`Stage1Input`]s.
 //! [`benchmark_data`] makes the paper's synthetic benchmark (§4.A) and
-//! [`npy`] writes it for the Python training code.
+//! `stage1 generate` (crate `fdi-tools`) writes it for the Python training code.
 
 pub mod benchmark_data;
 pub mod config;
@@ -20,7 +20,6 @@ pub mod cwt;
 pub mod entropy;
 pub mod framing;
 pub mod labelling;
-pub mod npy;
 pub mod pipeline;
 pub mod rng;
 pub mod scalogram;

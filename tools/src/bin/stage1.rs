@@ -17,10 +17,10 @@ use fdi_pipeline::stage1::benchmark_data::{generate, BenchmarkConfig, LabelledSe
 use fdi_pipeline::stage1::cwt::scales::bounds;
 use fdi_pipeline::stage1::entropy::levels::{confusion_matrix, ComplexityLevels};
 use fdi_pipeline::stage1::labelling::{entropies, fit_labelling, LabellingFit};
-use fdi_pipeline::stage1::npy::{write_npy, NpyWriter};
 use fdi_pipeline::stage1::{
     complete_frames, frame_count, permutation_entropy, Cwt, QuantizationChoice, ScaleRule, Stage1, Stage1Config,
 };
+use fdi_tools::npy::{write_npy, NpyWriter};
 
 const H_RANGE: (usize, usize) = (2, 32);
 const FOLDS: usize = 10;

@@ -4,8 +4,8 @@
 
 use std::path::PathBuf;
 
-use fdi_models::npy::{self, Array};
 use fdi_models::SelectionConfig;
+use fdi_tools::npy::{self, Array};
 
 /// The committed `models/` folder (selection.json, onnx/, tensors/).
 pub fn models_dir() -> PathBuf {
