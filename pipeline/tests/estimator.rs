@@ -2,17 +2,15 @@
 //! replacement, re-synchronisation, NaN handling, determinism and state round trips.
 
 use fdi_pipeline::estimator::{ArConfig, DegradedPolicy, LevelShift, Mitigator, MitigatorConfig, Mode, Status};
+use fdi_rng::SplitMix64;
 
-/// A small seeded generator for test noise (SplitMix64 + Box–Muller).
-struct Noise(u64);
+/// Seeded test noise: the project's SplitMix64, Box–Muller (the streams the measured
+/// figures below were taken with).
+struct Noise(SplitMix64);
 
 impl Noise {
     fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64 + 1e-300
+        (self.0.next_u64() >> 11) as f64 / (1u64 << 53) as f64 + 1e-300
     }
 
     fn gaussian(&mut self) -> f64 {
@@ -41,7 +39,7 @@ fn run(
     attack: impl Fn(f64) -> f64,
 ) -> (Vec<f64>, Vec<bool>) {
     let mut m = Mitigator::new(cfg).unwrap();
-    let mut noise = Noise(7);
+    let mut noise = Noise(SplitMix64(7));
     let (mut out, mut alarm) = (Vec::new(), Vec::new());
     for k in 0..n {
         let t = k as f64 * TS;
@@ -59,7 +57,7 @@ fn motion(t: f64) -> f64 {
 #[test]
 fn no_attack_no_alarm_and_output_is_the_measurement() {
     let mut m = Mitigator::new(MitigatorConfig::default()).unwrap();
-    let mut noise = Noise(1);
+    let mut noise = Noise(SplitMix64(1));
     for k in 0..4000 {
         let t = k as f64 * TS;
         let y = motion(t) + 0.3 * (0.4 * t).sin() + 0.02 * noise.gaussian();
@@ -126,7 +124,7 @@ fn noise_free_signal_resynchronises() {
 #[test]
 fn the_free_run_is_bounded_then_the_measurement_passes() {
     let mut m = Mitigator::new(MitigatorConfig::default()).unwrap();
-    let mut noise = Noise(3);
+    let mut noise = Noise(SplitMix64(3));
     let mut statuses = Vec::new();
     for k in 0..300 {
         let t = k as f64 * TS;
@@ -315,7 +313,7 @@ fn aux_rate_keeps_a_changing_motion_honest() {
             ..MitigatorConfig::default()
         };
         let mut m = Mitigator::new(cfg).unwrap();
-        let mut noise = Noise(5);
+        let mut noise = Noise(SplitMix64(5));
         for (k, &xt) in truth.iter().enumerate() {
             let t = k as f64 * TS;
             let e = m.step(xt + 0.02 * noise.gaussian() + chirp(t), speed(t));
@@ -363,7 +361,7 @@ fn same_inputs_give_bit_identical_outputs() {
 #[test]
 fn evaluate_is_repeatable_and_state_round_trips() {
     let mut m = Mitigator::new(MitigatorConfig::default()).unwrap();
-    let mut noise = Noise(9);
+    let mut noise = Noise(SplitMix64(9));
     let ys: Vec<f64> = (0..240)
         .map(|k| motion(k as f64 * TS) + 0.02 * noise.gaussian() + chirp(k as f64 * TS))
         .collect();
@@ -416,7 +414,7 @@ fn aux_mode_has_no_false_alarms_on_noisy_motion() {
         ..MitigatorConfig::default()
     };
     let mut m = Mitigator::new(cfg).unwrap();
-    let mut noise = Noise(11);
+    let mut noise = Noise(SplitMix64(11));
     let mut x = 40.0;
     for k in 0..4000 {
         let t = k as f64 * TS;
@@ -491,7 +489,7 @@ fn with_the_rate_an_unseen_drift_that_ends_is_released_by_the_long_reckoning() {
     };
     let outcome = |cfg: MitigatorConfig| {
         let mut m = Mitigator::new(cfg).unwrap();
-        let mut noise = Noise(13);
+        let mut noise = Noise(SplitMix64(13));
         let mut last_alarm = 0.0;
         let mut late_error: f64 = 0.0;
         for k in 0..600 {

@@ -25,6 +25,7 @@
 //! never changes another's samples.
 
 use super::rng::Rng;
+use fdi_rng::stream_seed;
 
 /// Generating class of a sample (its intended complexity level).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -195,14 +196,6 @@ fn class_series(rng: &mut Rng, class: SignalClass, cfg: &BenchmarkConfig, t0: us
         segment(rng, class, cfg, t0 + k * cfg.segment_len, chunk);
     }
     out
-}
-
-fn stream_seed(seed: u64, part: u64) -> u64 {
-    // SplitMix64 of (seed, part): independent, reproducible streams per part.
-    let mut z = seed ^ part.wrapping_mul(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
 }
 
 /// Generates the benchmark.
