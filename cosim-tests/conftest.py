@@ -13,6 +13,17 @@ sys.path.insert(0, os.path.dirname(__file__))
 
 DIST = os.environ.get("FDI_DIST", os.path.join(os.path.dirname(__file__), "..", "dist"))
 NAMES = ["RobotFormation", "AttackSource", "FdiMitigation"]
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+@pytest.fixture(autouse=True)
+def start_in_the_repository():
+    """fmpy changes into an FMU's binaries folder to load its library and changes back only
+    if the load succeeds: a test whose load fails would leave the working directory inside
+    an extracted FMU that is removed afterwards, and every later test would fail in
+    os.getcwd() (seen once, in a CI run beside a build). Each test starts in the repository."""
+    os.chdir(ROOT)
+    yield
 
 
 @pytest.fixture(scope="session")

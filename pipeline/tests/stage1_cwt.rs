@@ -5,7 +5,7 @@ mod stage1_common;
 use stage1_common::*;
 
 use fdi_pipeline::stage1::cwt::{Cwt, MorseWavelet, ScaleRule};
-use fdi_pipeline::stage1::rng::Rng;
+use fdi_rng::Rng;
 use rustfft::num_complex::Complex64;
 use std::f64::consts::PI;
 

@@ -123,7 +123,7 @@ fn the_choice_round_trips_and_bad_states_are_refused() {
 /// (models/results.json): the FMU runs the selection the report describes.
 #[test]
 fn the_online_stack_reproduces_the_reported_stacked_rmse() {
-    use fdi_pipeline::stage1::benchmark_data::{generate, BenchmarkConfig};
+    use fdi_tools::benchmark_data::{generate, BenchmarkConfig};
 
     let text = std::fs::read_to_string(models_dir().join("results.json")).unwrap();
     let results: serde_json::Value = serde_json::from_str(&text).unwrap();

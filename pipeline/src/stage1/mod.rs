@@ -11,17 +11,15 @@
 //! [`Stage1`] runs both phases over a recorded series (the offline path that
 //! makes training data), [`Stage1Stream`] runs them one sample at a time (the
 //! FMU path); the two produce bit-identical [`Stage1Input`]s.
-//! [`benchmark_data`] makes the paper's synthetic benchmark (§4.A) and
-//! `stage1 generate` (crate `fdi-tools`) writes it for the Python training code.
+//! The paper's synthetic benchmark (§4.A), the labelling of a data set and the
+//! `stage1 generate` command that writes them for the Python training code are tools,
+//! outside the runtime: crate `fdi-tools`.
 
-pub mod benchmark_data;
 pub mod config;
 pub mod cwt;
 pub mod entropy;
 pub mod framing;
-pub mod labelling;
 pub mod pipeline;
-pub mod rng;
 pub mod scalogram;
 pub mod streaming;
 

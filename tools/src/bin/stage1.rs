@@ -13,13 +13,13 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use fdi_pipeline::stage1::benchmark_data::{generate, BenchmarkConfig, LabelledSeries, SignalClass};
 use fdi_pipeline::stage1::cwt::scales::bounds;
 use fdi_pipeline::stage1::entropy::levels::{confusion_matrix, ComplexityLevels};
-use fdi_pipeline::stage1::labelling::{entropies, fit_labelling, LabellingFit};
 use fdi_pipeline::stage1::{
     complete_frames, frame_count, permutation_entropy, Cwt, QuantizationChoice, ScaleRule, Stage1, Stage1Config,
 };
+use fdi_tools::benchmark_data::{generate, BenchmarkConfig, LabelledSeries, SignalClass};
+use fdi_tools::labelling::{entropies, fit_labelling, LabellingFit};
 use fdi_tools::npy::{write_npy, NpyWriter};
 
 const H_RANGE: (usize, usize) = (2, 32);

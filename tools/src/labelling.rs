@@ -1,13 +1,13 @@
 //! Labelling a data set with OIPE levels: `H*` on the training images
 //! (eqs 25–26, dataset form) and `τ_e` on the validation images (eq 28, the
-//! procedure of [`super::entropy::levels`]), then a level for every image.
+//! procedure of [`fdi_pipeline::stage1::entropy::levels`]), then a level for every image.
 //!
 //! Only images whose span holds one generating class ("pure") enter the
 //! threshold fit; images across a class boundary have no single right level.
 
-use super::entropy::improved::ImprovedPermutationEntropy;
-use super::entropy::levels::ComplexityLevels;
-use super::entropy::oipe::select_levels_dataset;
+use fdi_pipeline::stage1::entropy::improved::ImprovedPermutationEntropy;
+use fdi_pipeline::stage1::entropy::levels::ComplexityLevels;
+use fdi_pipeline::stage1::entropy::oipe::select_levels_dataset;
 
 /// Result of fitting the labelling.
 #[derive(Clone, Debug, PartialEq)]

@@ -4,9 +4,9 @@
 //! `cargo bench -p fdi-pipeline --bench stage1`
 
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
-use fdi_pipeline::stage1::benchmark_data::{generate, BenchmarkConfig};
 use fdi_pipeline::stage1::pipeline::{ComplexityAnalyzer, FrameImager};
 use fdi_pipeline::stage1::{Cwt, QuantizationChoice, Stage1Config, Stage1Stream};
+use fdi_tools::benchmark_data::{generate, BenchmarkConfig};
 use rustfft::num_complex::Complex64;
 
 fn series() -> Vec<f64> {

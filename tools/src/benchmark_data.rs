@@ -24,8 +24,7 @@
 //! each seeded from the seed by SplitMix64, so changing one part's length
 //! never changes another's samples.
 
-use super::rng::Rng;
-use fdi_rng::stream_seed;
+use fdi_rng::{stream_seed, Rng};
 
 /// Generating class of a sample (its intended complexity level).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -1,10 +1,10 @@
 //! The streaming form equals the offline path bit for bit, and Stage I's
 //! end-to-end outputs have the shapes and ranges the rest of the product expects.
 
-use fdi_pipeline::stage1::benchmark_data::{generate, BenchmarkConfig};
 use fdi_pipeline::stage1::{
     BinarizeThreshold, QuantizationChoice, ScaleRule, Stage1, Stage1Config, Stage1Input, Stage1Stream,
 };
+use fdi_tools::benchmark_data::{generate, BenchmarkConfig};
 
 fn small_config() -> Stage1Config {
     Stage1Config {
