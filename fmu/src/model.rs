@@ -28,17 +28,17 @@
 //! (re)initialisation and state restore of the instance; no file is read after
 //! instantiation. An FMU given no resources runs `least_squares` only.
 
-use std::sync::{Arc, OnceLock};
+use std::sync::Arc;
 
-use fdi_models::{ModelFiles, ModelStack, StackForecaster};
-use fdi_pipeline::estimator::{
-    model_index, DegradedPolicy, Evaluation, LevelShift, Mitigator, MitigatorConfig, MitigatorState, Mode,
-};
+use fdi_models::filter::{Filter, FilterConfig, ForecasterKind, Models, Output};
+use fdi_pipeline::estimator::{DegradedPolicy, LevelShift, MitigatorState, Mode};
 use fmi_export::{
     DefaultExperiment, EnumerationType, Experiment, FmuModel, InstantiateContext, Log, ModelError, ModelInfo, Variable,
     MIN_SAMPLE_PERIOD,
 };
 use serde::{Deserialize, Serialize};
+
+pub use fdi_models::filter::{DEFAULT_MAX_MITIGATION, DEFAULT_RECKON_HORIZON};
 
 pub mod vr {
     pub const SAMPLE_PERIOD: u32 = 1;
@@ -76,53 +76,17 @@ pub mod vr {
     pub const STATUS: u32 = 37;
 }
 
-/// Default `max_mitigation` [s], chosen from the campaign (README, "No harm").
-pub const DEFAULT_MAX_MITIGATION: f64 = 2.0;
-
-/// Default `reckon_horizon` [s], chosen from the campaign (README, "No harm").
-pub const DEFAULT_RECKON_HORIZON: f64 = 20.0;
-
 /// The folder of the learned models inside the FMU's `resources/`.
 pub const MODELS_DIR: &str = "models";
 
-/// The `forecaster` parameter: 0 = least-squares AR, 1 = the learned stack, and the
-/// `selected_model` number of a base model (2..=8) for that model alone.
-const LEAST_SQUARES: i32 = 0;
-const LEARNED_STACK: i32 = 1;
-
-/// The learned models of one instance.
-struct Models {
-    files: ModelFiles,
-    /// Built from `files` the first time a learned forecaster is initialised.
-    stack: OnceLock<Result<Arc<ModelStack>, String>>,
-}
-
-impl Models {
-    fn stack(&self) -> Result<Arc<ModelStack>, String> {
-        self.stack
-            .get_or_init(|| {
-                ModelStack::build(&self.files)
-                    .map(Arc::new)
-                    .map_err(|e| format!("Cannot build the learned models: {e}"))
-            })
-            .clone()
-    }
-}
-
+/// The FMU: the variable table and the FMI glue around one [`Filter`] (the composition of
+/// the online pipeline lives in `fdi_models::filter`, shared with the zenoh bridge).
 pub struct FdiMitigation {
-    cfg: MitigatorConfig,
-    forecaster: i32,
+    cfg: FilterConfig,
     /// Read at instantiation; Err says why there are none.
     models: Result<Arc<Models>, String>,
-    sample_period: f64,
-    /// Seconds an alarm may last before the degraded policy takes over (0 = unbounded),
-    /// signal only and with the rate.
-    max_mitigation: f64,
-    max_dead_reckoning: f64,
-    /// Seconds: the time constant of the long-horizon dead reckoning (0 = off).
-    reckon_horizon: f64,
     /// Built at `fmi2ExitInitializationMode`, from the parameters.
-    mitigator: Option<Mitigator>,
+    filter: Option<Filter>,
     y: f64,
     aux: f64,
     t0: f64,
@@ -130,7 +94,7 @@ pub struct FdiMitigation {
     /// Samples committed; the next sample instant is `t0 + k·Ts`.
     k: u64,
     /// What the outputs show now.
-    current: Outputs,
+    current: Output,
     /// Alarm state of the last committed sample, for event messages.
     last_alarm: bool,
 }
@@ -141,64 +105,37 @@ pub struct Dynamic {
     t0: f64,
     time: f64,
     k: u64,
-    current: Outputs,
+    current: Output,
     last_alarm: bool,
     mitigator: MitigatorState,
-}
-
-/// The values of the signal outputs.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-struct Outputs {
-    y_corrected: f64,
-    attack_estimate: f64,
-    alarm: bool,
-    score: f64,
-    status: i32,
-}
-
-impl From<&Evaluation> for Outputs {
-    fn from(e: &Evaluation) -> Self {
-        Outputs {
-            y_corrected: e.output,
-            attack_estimate: e.attack_estimate,
-            alarm: e.alarm,
-            score: e.score,
-            status: e.status as i32,
-        }
-    }
 }
 
 impl FdiMitigation {
     fn with_models(models: Result<Arc<Models>, String>) -> Self {
         FdiMitigation {
-            cfg: MitigatorConfig::default(),
-            forecaster: LEAST_SQUARES,
+            cfg: FilterConfig::default(),
             models,
-            sample_period: 0.05,
-            max_mitigation: DEFAULT_MAX_MITIGATION,
-            max_dead_reckoning: 0.0,
-            reckon_horizon: DEFAULT_RECKON_HORIZON,
-            mitigator: None,
+            filter: None,
             y: 0.0,
             aux: 0.0,
             t0: 0.0,
             time: 0.0,
             k: 0,
-            current: Outputs::default(),
+            current: Output::default(),
             last_alarm: false,
         }
     }
 
     fn at_sample_instant(&self) -> bool {
-        (self.t0 + self.k as f64 * self.sample_period - self.time).abs()
-            <= 1e-9 * self.sample_period.max(self.time.abs())
+        let ts = self.cfg.sample_period;
+        (self.t0 + self.k as f64 * ts - self.time).abs() <= 1e-9 * ts.max(self.time.abs())
     }
 
     /// Re-evaluates the outputs after an input changed or time moved.
     fn refresh(&mut self) {
         if self.at_sample_instant() {
-            if let Some(m) = self.mitigator.as_mut() {
-                self.current = Outputs::from(&m.evaluate(self.y, self.aux));
+            if let Some(f) = self.filter.as_mut() {
+                self.current = Output::from(&f.evaluate(self.y, self.aux));
             }
         }
     }
@@ -223,42 +160,19 @@ impl FdiMitigation {
             Mode::Paper => 1,
         }
     }
-
-    /// A mitigator for the current parameters, with the learned stack when chosen.
-    fn build_mitigator(&self) -> Result<Mitigator, String> {
-        let built = match (self.forecaster, &self.models) {
-            (LEAST_SQUARES, _) => Mitigator::new(self.cfg),
-            (n, Ok(models)) => {
-                let stack = models.stack()?;
-                let f = if n == LEARNED_STACK {
-                    StackForecaster::new(stack)
-                } else {
-                    StackForecaster::fixed(stack, n)
-                };
-                Mitigator::with_forecaster(self.cfg, Box::new(f.map_err(|e| e.to_string())?))
-            }
-            (n, Err(why)) => return Err(format!("forecaster = {n} needs the learned models: {why}")),
-        };
-        built.map_err(|e| e.to_string())
-    }
-
-    /// A bound in seconds as samples (0 = unbounded).
-    fn samples_of(&self, seconds: f64) -> usize {
-        (seconds / self.sample_period).round().min(1e9) as usize
-    }
-
-    fn choice(&self) -> Option<fdi_pipeline::estimator::ForecastChoice> {
-        self.mitigator.as_ref().and_then(Mitigator::choice)
-    }
 }
 
 /// The items of the `forecaster` enumeration: the two pipelines, then each base model alone.
 fn forecaster_kinds() -> Vec<(&'static str, i32, &'static str)> {
     let mut items = vec![
-        ("least_squares", LEAST_SQUARES, "least-squares AR(p), ARX with aux_rate"),
+        (
+            "least_squares",
+            ForecasterKind::LeastSquares.code(),
+            "least-squares AR(p), ARX with aux_rate",
+        ),
         (
             "learned_stack",
-            LEARNED_STACK,
+            ForecasterKind::LearnedStack.code(),
             "Stage I classifier and eq 3.13 selection among the base models of resources/models (signal only)",
         ),
     ];
@@ -272,29 +186,15 @@ fn forecaster_kinds() -> Vec<(&'static str, i32, &'static str)> {
     items
 }
 
-/// Reads the learned models from `resources/models/`; Err when the FMU has none.
-fn read_models(resources: Option<&std::path::Path>) -> Result<Result<Arc<Models>, String>, ModelError> {
+/// Reads the learned models from `resources/models/`; Err when the FMU has none. Present
+/// but unusable (a changed or missing file, a bad config, a path outside the folder): only
+/// the learned forecasters need them, so `least_squares` still runs and a learned
+/// forecaster fails its initialisation with this message.
+fn read_models(resources: Option<&std::path::Path>) -> Result<Arc<Models>, String> {
     let Some(dir) = resources.map(|r| r.join(MODELS_DIR)) else {
-        return Ok(Err("the importer gave no resource location".into()));
+        return Err("the importer gave no resource location".into());
     };
-    if !dir.join(fdi_models::stack::CONFIG_FILE).is_file() {
-        return Ok(Err(format!(
-            "{} has no {}",
-            dir.display(),
-            fdi_models::stack::CONFIG_FILE
-        )));
-    }
-    // Present but unusable (a changed or missing file, a bad config, a path outside the
-    // folder): only the learned forecasters need them, so `least_squares` still runs and a
-    // learned forecaster fails its initialisation with this message.
-    Ok(ModelFiles::read(&dir)
-        .map(|files| {
-            Arc::new(Models {
-                files,
-                stack: OnceLock::new(),
-            })
-        })
-        .map_err(|e| format!("Cannot load the learned models: {e}")))
+    Models::read(&dir)
 }
 
 impl FmuModel for FdiMitigation {
@@ -319,22 +219,22 @@ impl FmuModel for FdiMitigation {
     }
 
     fn variables() -> Vec<Variable> {
-        let d = MitigatorConfig::default();
+        let d = FilterConfig::default();
         let signal = &[vr::Y_MEASURED, vr::AUX_RATE];
         vec![
             Variable::real_parameter("sample_period", vr::SAMPLE_PERIOD, 0.05, "s", "Sampling period Ts of the measured signal: one sample per period").real_range(Some(MIN_SAMPLE_PERIOD), None),
-            Variable::integer_parameter("ar_order", vr::AR_ORDER, d.ar.order as i32, "Order p of the least-squares AR forecaster (on increments)").integer_range(Some(0), Some(fdi_pipeline::estimator::MAX_ORDER as i32)),
-            Variable::integer_parameter("window", vr::WINDOW, d.ar.window as i32, "Rows of trusted history the forecaster is fitted on (the paper's window k)").integer_range(Some(1), Some(100_000)),
-            Variable::boolean_parameter("use_aux_rate", vr::USE_AUX_RATE, d.ar.use_aux, "Dead-reckon with aux_rate (the rate of the measured quantity from an independent source, e.g. wheel odometry) and enable the drift test"),
+            Variable::integer_parameter("ar_order", vr::AR_ORDER, d.ar_order as i32, "Order p of the least-squares AR forecaster (on increments)").integer_range(Some(0), Some(fdi_pipeline::estimator::MAX_ORDER as i32)),
+            Variable::integer_parameter("window", vr::WINDOW, d.window as i32, "Rows of trusted history the forecaster is fitted on (the paper's window k)").integer_range(Some(1), Some(100_000)),
+            Variable::boolean_parameter("use_aux_rate", vr::USE_AUX_RATE, d.use_aux_rate, "Dead-reckon with aux_rate (the rate of the measured quantity from an independent source, e.g. wheel odometry) and enable the drift test"),
             Variable::enum_parameter("mode", vr::MODE, "MitigationMode", 0, "0=gated (trusted history, residual gate), 1=paper (literal eqs 3.15-3.16)"),
-            Variable::enum_parameter("forecaster", vr::FORECASTER, "ForecasterKind", LEAST_SQUARES, "0=least_squares (AR(p)/ARX), 1=learned_stack (Stage I + eq 3.13 selection among the base models in resources/models), 2..8=one base model alone (numbers of selected_model); the learned ones read the signal only, sigma = running RMS of their residuals"),
-            Variable::real_parameter("cusum_drift", vr::CUSUM_DRIFT, d.gate.drift, "", "CUSUM drift kappa, in residual standard deviations"),
-            Variable::real_parameter("cusum_threshold", vr::CUSUM_THRESHOLD, d.gate.threshold, "", "CUSUM decision threshold h, in residual standard deviations"),
-            Variable::real_parameter("jump_threshold", vr::JUMP_THRESHOLD, d.gate.jump, "", "A single residual beyond this many standard deviations raises the alarm at once"),
-            Variable::real_parameter("clear_threshold", vr::CLEAR_THRESHOLD, d.gate.clear, "", "Consistency band for clearing the alarm, in residual standard deviations"),
-            Variable::integer_parameter("clear_samples", vr::CLEAR_SAMPLES, d.gate.clear_samples as i32, "Consecutive consistent samples that clear the alarm").integer_range(Some(1), Some(100_000)),
-            Variable::real_parameter("residual_floor", vr::RESIDUAL_FLOOR, d.gate.sigma_floor, "", "Lower bound of the residual standard deviation, in signal units"),
-            Variable::real_parameter("drift_horizon", vr::DRIFT_HORIZON, d.gate.drift_horizon, "", "Samples in alarm after which the clearing band has widened by sqrt(2) (allows for the drift of a free-running forecast)"),
+            Variable::enum_parameter("forecaster", vr::FORECASTER, "ForecasterKind", ForecasterKind::LeastSquares.code(), "0=least_squares (AR(p)/ARX), 1=learned_stack (Stage I + eq 3.13 selection among the base models in resources/models), 2..8=one base model alone (numbers of selected_model); the learned ones read the signal only, sigma = running RMS of their residuals"),
+            Variable::real_parameter("cusum_drift", vr::CUSUM_DRIFT, d.cusum_drift, "", "CUSUM drift kappa, in residual standard deviations"),
+            Variable::real_parameter("cusum_threshold", vr::CUSUM_THRESHOLD, d.cusum_threshold, "", "CUSUM decision threshold h, in residual standard deviations"),
+            Variable::real_parameter("jump_threshold", vr::JUMP_THRESHOLD, d.jump_threshold, "", "A single residual beyond this many standard deviations raises the alarm at once"),
+            Variable::real_parameter("clear_threshold", vr::CLEAR_THRESHOLD, d.clear_threshold, "", "Consistency band for clearing the alarm, in residual standard deviations"),
+            Variable::integer_parameter("clear_samples", vr::CLEAR_SAMPLES, d.clear_samples as i32, "Consecutive consistent samples that clear the alarm").integer_range(Some(1), Some(100_000)),
+            Variable::real_parameter("residual_floor", vr::RESIDUAL_FLOOR, d.residual_floor, "", "Lower bound of the residual standard deviation, in signal units"),
+            Variable::real_parameter("drift_horizon", vr::DRIFT_HORIZON, d.drift_horizon, "", "Samples in alarm after which the clearing band has widened by sqrt(2) (allows for the drift of a free-running forecast)"),
             Variable::integer_parameter("drift_window", vr::DRIFT_WINDOW, d.drift_window as i32, "Horizon in samples of the drift test (measurement against the forecast chained over this many samples); used only with use_aux_rate, 0 = off").integer_range(Some(0), Some(10_000)),
             Variable::real_parameter("max_mitigation", vr::MAX_MITIGATION, DEFAULT_MAX_MITIGATION, "s", "Longest an alarm may last; after it the output follows degraded_policy and status reports 2 (degraded) until the measurement is consistent with itself again. 0 = unbounded (a free run may then extrapolate for ever)").real_range(Some(0.0), None),
             Variable::real_parameter("max_dead_reckoning", vr::MAX_DEAD_RECKONING, 0.0, "s", "With use_aux_rate: longest an alarm may last (the forecast is dead reckoning from aux_rate, whose error grows only with the rate's own error); 0 = unbounded (default)").real_range(Some(0.0), None),
@@ -359,7 +259,7 @@ impl FmuModel for FdiMitigation {
     }
 
     fn new(ctx: &InstantiateContext) -> Result<Self, ModelError> {
-        Ok(Self::with_models(read_models(ctx.resources.as_deref())?))
+        Ok(Self::with_models(read_models(ctx.resources.as_deref())))
     }
 
     /// `fmi2Reset` keeps the models loaded at instantiation.
@@ -370,24 +270,24 @@ impl FmuModel for FdiMitigation {
     fn get_real(&self, r: u32) -> f64 {
         let c = &self.cfg;
         match r {
-            vr::SAMPLE_PERIOD => self.sample_period,
-            vr::MAX_MITIGATION => self.max_mitigation,
-            vr::MAX_DEAD_RECKONING => self.max_dead_reckoning,
-            vr::RECKON_HORIZON => self.reckon_horizon,
+            vr::SAMPLE_PERIOD => c.sample_period,
+            vr::MAX_MITIGATION => c.max_mitigation,
+            vr::MAX_DEAD_RECKONING => c.max_dead_reckoning,
+            vr::RECKON_HORIZON => c.reckon_horizon,
             vr::RATE_LIMIT => c.rate_limit,
             vr::ACCEL_LIMIT => c.accel_limit,
-            vr::CUSUM_DRIFT => c.gate.drift,
-            vr::CUSUM_THRESHOLD => c.gate.threshold,
-            vr::JUMP_THRESHOLD => c.gate.jump,
-            vr::CLEAR_THRESHOLD => c.gate.clear,
-            vr::RESIDUAL_FLOOR => c.gate.sigma_floor,
-            vr::DRIFT_HORIZON => c.gate.drift_horizon,
+            vr::CUSUM_DRIFT => c.cusum_drift,
+            vr::CUSUM_THRESHOLD => c.cusum_threshold,
+            vr::JUMP_THRESHOLD => c.jump_threshold,
+            vr::CLEAR_THRESHOLD => c.clear_threshold,
+            vr::RESIDUAL_FLOOR => c.residual_floor,
+            vr::DRIFT_HORIZON => c.drift_horizon,
             vr::Y_MEASURED => self.y,
             vr::AUX_RATE => self.aux,
             vr::Y_CORRECTED => self.current.y_corrected,
             vr::ATTACK_ESTIMATE => self.current.attack_estimate,
             vr::RESIDUAL_SCORE => self.current.score,
-            _ => self.choice().map_or(0.0, |c| c.confidence),
+            _ => self.filter.as_ref().map_or(0.0, Filter::confidence),
         }
     }
 
@@ -401,7 +301,7 @@ impl FmuModel for FdiMitigation {
         };
         let c = &mut self.cfg;
         match r {
-            vr::SAMPLE_PERIOD => self.sample_period = positive("sample_period")?,
+            vr::SAMPLE_PERIOD => c.sample_period = positive("sample_period")?,
             vr::RATE_LIMIT => {
                 if !(x.is_finite() && x >= 0.0) {
                     return Err(ModelError::invalid("rate_limit", x, "must be finite and >= 0"));
@@ -412,7 +312,7 @@ impl FmuModel for FdiMitigation {
                 if !(x.is_finite() && x >= 0.0) {
                     return Err(ModelError::invalid("reckon_horizon", x, "must be finite and >= 0"));
                 }
-                self.reckon_horizon = x
+                c.reckon_horizon = x
             }
             vr::ACCEL_LIMIT => {
                 if !(x.is_finite() && x >= 0.0) {
@@ -430,17 +330,17 @@ impl FmuModel for FdiMitigation {
                     return Err(ModelError::invalid(name, x, "must be finite and >= 0"));
                 }
                 if r == vr::MAX_MITIGATION {
-                    self.max_mitigation = x
+                    c.max_mitigation = x
                 } else {
-                    self.max_dead_reckoning = x
+                    c.max_dead_reckoning = x
                 }
             }
-            vr::CUSUM_DRIFT => c.gate.drift = positive("cusum_drift")?,
-            vr::CUSUM_THRESHOLD => c.gate.threshold = positive("cusum_threshold")?,
-            vr::JUMP_THRESHOLD => c.gate.jump = positive("jump_threshold")?,
-            vr::CLEAR_THRESHOLD => c.gate.clear = positive("clear_threshold")?,
-            vr::RESIDUAL_FLOOR => c.gate.sigma_floor = positive("residual_floor")?,
-            vr::DRIFT_HORIZON => c.gate.drift_horizon = positive("drift_horizon")?,
+            vr::CUSUM_DRIFT => c.cusum_drift = positive("cusum_drift")?,
+            vr::CUSUM_THRESHOLD => c.cusum_threshold = positive("cusum_threshold")?,
+            vr::JUMP_THRESHOLD => c.jump_threshold = positive("jump_threshold")?,
+            vr::CLEAR_THRESHOLD => c.clear_threshold = positive("clear_threshold")?,
+            vr::RESIDUAL_FLOOR => c.residual_floor = positive("residual_floor")?,
+            vr::DRIFT_HORIZON => c.drift_horizon = positive("drift_horizon")?,
             vr::Y_MEASURED => {
                 self.y = x;
                 self.refresh();
@@ -456,19 +356,22 @@ impl FmuModel for FdiMitigation {
     fn get_integer(&self, r: u32) -> i32 {
         let c = &self.cfg;
         match r {
-            vr::AR_ORDER => c.ar.order as i32,
-            vr::WINDOW => c.ar.window as i32,
+            vr::AR_ORDER => c.ar_order as i32,
+            vr::WINDOW => c.window as i32,
             vr::MODE => self.mode_code(),
-            vr::CLEAR_SAMPLES => c.gate.clear_samples as i32,
+            vr::CLEAR_SAMPLES => c.clear_samples as i32,
             vr::WARMUP => c.warmup as i32,
             vr::DRIFT_WINDOW => c.drift_window as i32,
-            vr::FORECASTER => self.forecaster,
+            vr::FORECASTER => c.forecaster.code(),
             vr::DEGRADED_POLICY => self.policy_code(),
             vr::TREND_WINDOW => c.trend_window as i32,
             vr::LEVEL_SHIFT => self.level_shift_code(),
             vr::STATUS => self.current.status,
-            vr::COMPLEXITY_LEVEL => self.choice().map_or(0, |c| c.level),
-            _ => self.choice().map_or(model_index::LEAST_SQUARES_AR, |c| c.model),
+            vr::COMPLEXITY_LEVEL => self.filter.as_ref().map_or(0, Filter::complexity_level),
+            _ => self.filter.as_ref().map_or(
+                fdi_pipeline::estimator::model_index::LEAST_SQUARES_AR,
+                Filter::selected_model,
+            ),
         }
     }
 
@@ -476,12 +379,15 @@ impl FmuModel for FdiMitigation {
         let c = &mut self.cfg;
         let n = usize::try_from(x).map_err(|_| ModelError::invalid(format!("vr {r}"), x, "must be >= 0"))?;
         match r {
-            vr::AR_ORDER => c.ar.order = n,
-            vr::WINDOW => c.ar.window = n,
+            vr::AR_ORDER => c.ar_order = n,
+            vr::WINDOW => c.window = n,
             vr::MODE => c.mode = if x == 1 { Mode::Paper } else { Mode::Gated },
-            vr::CLEAR_SAMPLES => c.gate.clear_samples = n,
+            vr::CLEAR_SAMPLES => c.clear_samples = n,
             vr::DRIFT_WINDOW => c.drift_window = n,
-            vr::FORECASTER => self.forecaster = x,
+            vr::FORECASTER => {
+                c.forecaster = ForecasterKind::from_code(x)
+                    .ok_or_else(|| ModelError::invalid("forecaster", x, "must be an item of ForecasterKind (0..=8)"))?
+            }
             vr::TREND_WINDOW => c.trend_window = n,
             vr::LEVEL_SHIFT => {
                 c.level_shift = match x {
@@ -516,26 +422,20 @@ impl FmuModel for FdiMitigation {
 
     fn get_boolean(&self, r: u32) -> bool {
         match r {
-            vr::USE_AUX_RATE => self.cfg.ar.use_aux,
+            vr::USE_AUX_RATE => self.cfg.use_aux_rate,
             _ => self.current.alarm,
         }
     }
 
     fn set_boolean(&mut self, _r: u32, x: bool) -> Result<(), ModelError> {
-        self.cfg.ar.use_aux = x;
+        self.cfg.use_aux_rate = x;
         Ok(())
     }
 
     fn exit_initialization_mode(&mut self, experiment: &Experiment) -> Result<(), ModelError> {
-        // aux_rate is per second: one sample moves the signal by T_s times the rate.
-        self.cfg.ar.rate_gain = self.sample_period;
-        self.cfg.max_alarm = self.samples_of(self.max_mitigation);
-        self.cfg.max_alarm_aux = self.samples_of(self.max_dead_reckoning);
-        self.cfg.reckon_horizon = self.samples_of(self.reckon_horizon);
-        let m = self
-            .build_mitigator()
+        let f = Filter::new(&self.cfg, self.models.as_ref().map_err(String::as_str))
             .map_err(|e| ModelError::Failed(format!("Invalid pipeline settings: {e}.")))?;
-        self.mitigator = Some(m);
+        self.filter = Some(f);
         self.t0 = experiment.start_time;
         self.time = experiment.start_time;
         self.k = 0;
@@ -544,16 +444,16 @@ impl FmuModel for FdiMitigation {
     }
 
     fn do_step(&mut self, t: f64, h: f64, log: &dyn Log) -> Result<(), ModelError> {
-        let ts = self.sample_period;
+        let ts = self.cfg.sample_period;
         let n = fmi_export::samples_until(self.t0, self.k, ts, t + h)?;
-        let m = self
-            .mitigator
+        let f = self
+            .filter
             .as_mut()
             .ok_or_else(|| ModelError::Failed("not initialised".into()))?;
         for _ in 0..n {
-            let e = m.evaluate(self.y, self.aux);
-            m.commit(&e, self.y, self.aux);
-            self.current = Outputs::from(&e);
+            let e = f.evaluate(self.y, self.aux);
+            f.commit(&e, self.y, self.aux);
+            self.current = Output::from(&e);
             if e.alarm != self.last_alarm {
                 let at = self.t0 + self.k as f64 * ts;
                 if e.alarm {
@@ -576,13 +476,13 @@ impl FmuModel for FdiMitigation {
     type Dynamic = Dynamic;
 
     fn dynamic(&self) -> Option<Dynamic> {
-        self.mitigator.as_ref().map(|m| Dynamic {
+        self.filter.as_ref().map(|f| Dynamic {
             t0: self.t0,
             time: self.time,
             k: self.k,
             current: self.current,
             last_alarm: self.last_alarm,
-            mitigator: m.export_state(),
+            mitigator: f.export_state(),
         })
     }
 
@@ -591,17 +491,16 @@ impl FmuModel for FdiMitigation {
         let finite = [d.t0, d.time, o.y_corrected, o.attack_estimate, o.score]
             .iter()
             .all(|x| x.is_finite());
-        if !finite || !(0..=3).contains(&o.status) {
+        if !finite || !o.status_is_known() {
             return Err(ModelError::BadState(
                 "the clock or the outputs hold a non-finite value or an unknown status".into(),
             ));
         }
-        let m = self
-            .mitigator
+        let f = self
+            .filter
             .as_mut()
             .ok_or_else(|| ModelError::BadState("not initialised".into()))?;
-        m.import_state(&d.mitigator)
-            .map_err(|e| ModelError::BadState(e.to_string()))?;
+        f.import_state(&d.mitigator).map_err(ModelError::BadState)?;
         self.t0 = d.t0;
         self.time = d.time;
         self.k = d.k;

@@ -14,6 +14,7 @@
 pub mod classifier;
 pub mod config;
 pub mod error;
+pub mod filter;
 pub mod forecaster;
 pub mod online;
 pub mod onnx;
@@ -22,6 +23,7 @@ pub mod stack;
 pub use classifier::{predicted_level, Classifier};
 pub use config::SelectionConfig;
 pub use error::{ModelError, Result};
+pub use filter::{Filter, FilterConfig, ForecasterKind, Models};
 pub use forecaster::Forecaster;
 pub use online::StackForecaster;
 pub use onnx::OnnxModel;

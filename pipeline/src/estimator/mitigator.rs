@@ -27,7 +27,8 @@ const TREND_GUARD: usize = 3;
 /// Committed samples whose mean is the "standing" motion hypothesis of the gate.
 const STANDING_SAMPLES: usize = 3;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Mode {
     /// Trusted history and a residual gate (DESIGN §4.5).
     Gated,
@@ -83,7 +84,8 @@ pub struct MitigatorConfig {
 /// Signal only, a jump followed by a measurement that moves as the plant did is either the
 /// start of a shift (a bias, a replay) or the end of one that came in too slowly to be seen
 /// (a ramp that drops back). The two cannot be told apart from the signal.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum LevelShift {
     /// Trusted again after one such sample: an undetected drift's end is taken at once, so
     /// no run is made worse than without mitigation; a bias passes after its first sample.
@@ -95,7 +97,8 @@ pub enum LevelShift {
 }
 
 /// What the output does once an alarm has outlasted `max_alarm`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum DegradedPolicy {
     /// The measurement passes through (as without mitigation); a non-finite one holds the
     /// last output.

@@ -1,0 +1,271 @@
+//! The bridge's configuration: one JSON5 file, zenoh's own configuration under `zenoh`.
+
+use std::path::{Path, PathBuf};
+
+use fdi_models::FilterConfig;
+use serde::{Deserialize, Serialize};
+
+/// The key expressions of the bridge. A subscribed key has exactly one `*` chunk, which
+/// names the stream; a published key has `{id}` where the stream's name goes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Keys {
+    /// The measurements, possibly compromised.
+    pub measured: String,
+    /// The independent rate of each stream (e.g. odometry), optional.
+    pub rate: Option<String>,
+    /// Liveliness tokens of the publishers: a token that ends evicts its stream, optional.
+    pub alive: Option<String>,
+    /// The corrected measurement, one per sample.
+    pub corrected: String,
+    /// The full record of each sample, optional.
+    pub record: Option<String>,
+    /// The alarm, at each change, high priority and express.
+    pub alarm: String,
+    /// The status, at each change (and the bridge's own `stale`), with the alarm's QoS.
+    pub status: String,
+}
+
+impl Default for Keys {
+    fn default() -> Self {
+        Keys {
+            measured: "robot/*/pose/measured".into(),
+            rate: None,
+            alive: Some("robot/*/alive".into()),
+            corrected: "robot/{id}/pose/corrected".into(),
+            record: Some("robot/{id}/pose/record".into()),
+            alarm: "robot/{id}/pose/alarm".into(),
+            status: "robot/{id}/pose/status".into(),
+        }
+    }
+}
+
+/// How payloads are encoded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Format {
+    /// zenoh's native serialisation (`zenoh_ext::z_serialize`): an `f64`, or the tuple
+    /// `(u64 sequence, f64 time, f64 value)`.
+    Native,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BridgeConfig {
+    /// The bridge's name: its liveliness token is `fdi/bridge/<name>`, its counters are
+    /// served at `fdi/bridge/<name>/stats`.
+    pub name: String,
+    pub format: Format,
+    pub keys: Keys,
+    /// The settings of every stream's filter (the FMU's parameters, same names and units).
+    pub filter: FilterConfig,
+    /// A folder with `selection.json` and the ONNX files it names, for the learned
+    /// forecasters; none: the least-squares forecaster only.
+    pub models: Option<PathBuf>,
+    /// Samples waiting per stream; a full queue drops its oldest sample (counted).
+    pub queue_depth: usize,
+    /// Threads that run the filters (0: one per core).
+    pub workers: usize,
+    /// Seconds without a sample after which a stream's status becomes `stale`.
+    pub stale_after: f64,
+    /// Seconds without a sample after which a stream is evicted (its filter dropped).
+    pub evict_after: f64,
+    /// Seconds of missing samples that are fed to the filter as untrusted ones; a longer
+    /// gap starts the stream's filter over (counted as a restart).
+    pub max_gap: f64,
+    /// zenoh's own configuration (its JSON5 schema). Left out: a peer on loopback that
+    /// listens on `tcp/127.0.0.1:7447`; multicast scouting is off unless this section
+    /// turns it on.
+    pub zenoh: serde_json::Value,
+}
+
+impl Default for BridgeConfig {
+    fn default() -> Self {
+        BridgeConfig {
+            name: "fdi-bridge".into(),
+            format: Format::Native,
+            keys: Keys::default(),
+            filter: FilterConfig::default(),
+            models: None,
+            queue_depth: 64,
+            workers: 0,
+            stale_after: 0.5,
+            evict_after: 30.0,
+            max_gap: 5.0,
+            zenoh: serde_json::json!({
+                "mode": "peer",
+                "listen": { "endpoints": ["tcp/127.0.0.1:7447"] },
+            }),
+        }
+    }
+}
+
+impl BridgeConfig {
+    /// Reads a JSON5 file; relative `models` paths are taken from the file's folder.
+    ///
+    /// # Errors
+    /// An unreadable file, bad JSON5, an unknown key, a value out of range.
+    pub fn read(path: &Path) -> Result<BridgeConfig, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut c: BridgeConfig = json5::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        if let (Some(m), Some(dir)) = (c.models.as_mut(), path.parent()) {
+            if m.is_relative() {
+                *m = dir.join(&*m);
+            }
+        }
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// # Errors
+    /// A key expression without its one `*` (or `{id}`), a bound out of range, filter
+    /// settings the filter refuses.
+    pub fn validate(&self) -> Result<(), String> {
+        for (name, key) in [
+            ("measured", Some(&self.keys.measured)),
+            ("rate", self.keys.rate.as_ref()),
+            ("alive", self.keys.alive.as_ref()),
+        ] {
+            if let Some(k) = key {
+                StreamPattern::new(k).map_err(|e| format!("keys.{name}: {e}"))?;
+            }
+        }
+        for (name, key) in [
+            ("corrected", Some(&self.keys.corrected)),
+            ("record", self.keys.record.as_ref()),
+            ("alarm", Some(&self.keys.alarm)),
+            ("status", Some(&self.keys.status)),
+        ] {
+            if let Some(k) = key {
+                if k.matches("{id}").count() != 1 {
+                    return Err(format!("keys.{name}: expected one {{id}} in {k:?}"));
+                }
+            }
+        }
+        if self.queue_depth == 0 {
+            return Err("queue_depth: expected >= 1".into());
+        }
+        for (name, v) in [
+            ("stale_after", self.stale_after),
+            ("evict_after", self.evict_after),
+            ("max_gap", self.max_gap),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("{name}: expected > 0, got {v}"));
+            }
+        }
+        self.filter.mitigator_config().map_err(|e| format!("filter: {e}"))?;
+        if !self.zenoh.is_object() {
+            return Err("zenoh: expected an object (zenoh's configuration)".into());
+        }
+        Ok(())
+    }
+
+    /// zenoh's configuration, with multicast scouting off unless the file turns it on.
+    ///
+    /// # Errors
+    /// What zenoh says of its section.
+    pub fn zenoh_config(&self) -> Result<zenoh::Config, String> {
+        let mut z = self.zenoh.clone();
+        let multicast = z
+            .pointer("/scouting/multicast/enabled")
+            .cloned()
+            .unwrap_or(serde_json::Value::Bool(false));
+        let obj = z.as_object_mut().expect("validated");
+        let scouting = obj.entry("scouting").or_insert_with(|| serde_json::json!({}));
+        if let Some(s) = scouting.as_object_mut() {
+            let m = s.entry("multicast").or_insert_with(|| serde_json::json!({}));
+            if let Some(m) = m.as_object_mut() {
+                m.insert("enabled".into(), multicast);
+            }
+        }
+        zenoh::Config::from_json5(&z.to_string()).map_err(|e| format!("zenoh: {e}"))
+    }
+}
+
+/// A subscribed key expression and the position of the chunk that names the stream.
+#[derive(Clone, Debug)]
+pub struct StreamPattern {
+    pub key: String,
+    chunk: usize,
+}
+
+impl StreamPattern {
+    /// # Errors
+    /// Not exactly one chunk `*`, or a `**`.
+    pub fn new(key: &str) -> Result<StreamPattern, String> {
+        let chunks: Vec<&str> = key.split('/').collect();
+        let stars: Vec<usize> = chunks
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| **c == "*")
+            .map(|(i, _)| i)
+            .collect();
+        if stars.len() != 1 || key.contains("**") || chunks.iter().any(|c| c.contains('*') && *c != "*") {
+            return Err(format!(
+                "expected exactly one chunk \"*\" (the stream's name) in {key:?}"
+            ));
+        }
+        Ok(StreamPattern {
+            key: key.into(),
+            chunk: stars[0],
+        })
+    }
+
+    /// The stream's name in a key that matches the pattern.
+    pub fn stream<'k>(&self, key: &'k str) -> Option<&'k str> {
+        key.split('/').nth(self.chunk).filter(|c| !c.is_empty())
+    }
+}
+
+/// A published key for one stream.
+pub fn key_for(template: &str, id: &str) -> String {
+    template.replace("{id}", id)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_file_with_comments_sets_the_filter_by_the_fmu_parameter_names() {
+        let dir = std::env::temp_dir().join(format!("fdi-bridge-config-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("bridge.json5");
+        std::fs::write(
+            &path,
+            r#"{
+                // one stream per robot
+                name: "b1",
+                keys: { measured: "fleet/*/x", rate: "fleet/*/v" },
+                filter: { use_aux_rate: true, sample_period: 0.1 },
+                models: "models",
+                zenoh: { mode: "client", connect: { endpoints: ["tcp/127.0.0.1:9"] } },
+            }"#,
+        )
+        .unwrap();
+        let c = BridgeConfig::read(&path).unwrap();
+        assert_eq!(c.name, "b1");
+        assert!(c.filter.use_aux_rate);
+        assert_eq!(c.filter.sample_period, 0.1);
+        assert_eq!(c.models.as_deref(), Some(dir.join("models").as_path()));
+        assert_eq!(c.keys.corrected, "robot/{id}/pose/corrected");
+        let z = c.zenoh_config().unwrap();
+        assert_eq!(z.get_json("scouting/multicast/enabled").unwrap(), "false");
+        std::fs::write(&path, "{ filter: { sample_perod: 1 } }").unwrap();
+        assert!(BridgeConfig::read(&path).unwrap_err().contains("sample_perod"));
+        std::fs::write(&path, "{ keys: { measured: \"robot/**\" } }").unwrap();
+        assert!(BridgeConfig::read(&path).unwrap_err().contains("keys.measured"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn the_star_chunk_names_the_stream() {
+        let p = StreamPattern::new("robot/*/pose/measured").unwrap();
+        assert_eq!(p.stream("robot/r7/pose/measured"), Some("r7"));
+        assert!(StreamPattern::new("robot/a*/x").is_err());
+        assert!(StreamPattern::new("robot/x").is_err());
+        assert!(StreamPattern::new("*/*/x").is_err());
+        assert_eq!(key_for("robot/{id}/pose/corrected", "r7"), "robot/r7/pose/corrected");
+    }
+}

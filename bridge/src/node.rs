@@ -1,0 +1,556 @@
+//! The bridge node: zenoh callbacks that only decode and queue, worker threads that own
+//! the filters and publish.
+//!
+//! Every stream (the `*` chunk of the measured key) has a bounded queue; a zenoh callback
+//! decodes the payload, takes the stream's latest rate, queues the sample and wakes the
+//! stream's worker. The worker runs the filter on the samples in order and publishes, so
+//! no filter ever runs inside a zenoh callback. Each worker also keeps the staleness
+//! watchdog of its streams.
+
+use std::collections::{HashMap, VecDeque};
+use std::sync::atomic::{AtomicBool, AtomicI32, AtomicU64, Ordering};
+use std::sync::mpsc::{self, RecvTimeoutError};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use fdi_models::filter::{Filter, Models, Output};
+use serde_json::json;
+use zenoh::pubsub::Publisher;
+use zenoh::qos::{CongestionControl, Priority};
+use zenoh::sample::{Sample, SampleKind};
+use zenoh::{Session, Wait};
+
+use crate::config::{key_for, BridgeConfig, StreamPattern};
+use crate::payload::{self, Reading, Rejection, STALE};
+
+/// The counters of one stream (and, summed, of the bridge).
+#[derive(Default)]
+pub struct Counters {
+    /// Measurement payloads that arrived.
+    pub received: AtomicU64,
+    /// Corrected samples published.
+    pub published: AtomicU64,
+    /// Samples dropped from a full queue (the oldest first).
+    pub dropped: AtomicU64,
+    /// Payloads that could not be decoded or held a non-finite value.
+    pub rejected: AtomicU64,
+    /// Samples missing from the sequence (or, unsequenced, from the sample clock), fed to
+    /// the filter as untrusted.
+    pub missed: AtomicU64,
+    /// Sequenced samples that came after a later one (or repeated one): not fed.
+    pub late: AtomicU64,
+    /// Gaps longer than `max_gap` after which the stream's filter started over.
+    pub restarts: AtomicU64,
+    /// Puts that zenoh refused.
+    pub publish_errors: AtomicU64,
+}
+
+const COUNTER_NAMES: [&str; 8] = [
+    "received",
+    "published",
+    "dropped",
+    "rejected",
+    "missed",
+    "late",
+    "restarts",
+    "publish_errors",
+];
+
+impl Counters {
+    fn all(&self) -> [&AtomicU64; 8] {
+        [
+            &self.received,
+            &self.published,
+            &self.dropped,
+            &self.rejected,
+            &self.missed,
+            &self.late,
+            &self.restarts,
+            &self.publish_errors,
+        ]
+    }
+
+    fn values(&self) -> [u64; 8] {
+        self.all().map(|c| c.load(Ordering::Relaxed))
+    }
+
+    fn add(&self, v: &[u64; 8]) {
+        for (c, x) in self.all().iter().zip(v) {
+            c.fetch_add(*x, Ordering::Relaxed);
+        }
+    }
+
+    fn json(v: &[u64; 8]) -> serde_json::Value {
+        COUNTER_NAMES
+            .iter()
+            .zip(v)
+            .map(|(n, x)| (n.to_string(), json!(x)))
+            .collect()
+    }
+}
+
+fn inc(c: &AtomicU64) {
+    c.fetch_add(1, Ordering::Relaxed);
+}
+
+/// One queued sample.
+struct Input {
+    reading: Reading,
+    /// The stream's latest rate when the sample arrived (0 before any).
+    aux: f64,
+    arrived: Instant,
+}
+
+/// What the callbacks and the worker share of one stream.
+pub struct Stream {
+    pub id: Arc<str>,
+    worker: usize,
+    queue: Mutex<VecDeque<Input>>,
+    scheduled: AtomicBool,
+    /// The latest rate, as f64 bits (NaN: none yet).
+    rate: AtomicU64,
+    pub counters: Counters,
+    /// The last published status and alarm, for the counters' report.
+    status: AtomicI32,
+    alarm: AtomicBool,
+}
+
+enum Job {
+    Ready(Arc<Stream>),
+    Evict(Arc<str>),
+}
+
+/// What the worker owns of one stream.
+struct StreamState {
+    shared: Arc<Stream>,
+    filter: Filter,
+    /// The next sequence number expected (sequenced streams).
+    next_seq: Option<u64>,
+    /// Samples fed, the sequence number of unsequenced samples.
+    count: u64,
+    last_arrival: Instant,
+    last_alarm: Option<bool>,
+    last_status: Option<i32>,
+    corrected: Publisher<'static>,
+    record: Option<Publisher<'static>>,
+    alarm: Publisher<'static>,
+    status: Publisher<'static>,
+}
+
+/// The parts of the bridge every thread sees.
+pub struct Shared {
+    pub cfg: BridgeConfig,
+    session: Session,
+    models: Result<Arc<Models>, String>,
+    measured: StreamPattern,
+    rate: Option<StreamPattern>,
+    alive: Option<StreamPattern>,
+    streams: Mutex<HashMap<Arc<str>, Arc<Stream>>>,
+    workers: Vec<mpsc::Sender<Job>>,
+    /// Counters of evicted streams, and of payloads under no stream.
+    retired: Counters,
+    evicted: AtomicU64,
+    next_worker: AtomicU64,
+}
+
+/// The running bridge; dropping it undeclares everything.
+pub struct Bridge {
+    pub shared: Arc<Shared>,
+    _subscribers: Vec<zenoh::pubsub::Subscriber<()>>,
+    _alive: Option<zenoh::pubsub::Subscriber<()>>,
+    _token: zenoh::liveliness::LivelinessToken,
+    _threads: Vec<std::thread::JoinHandle<()>>,
+}
+
+impl Shared {
+    /// The stream named `id`, created on its first sample.
+    fn stream(&self, id: &str) -> Arc<Stream> {
+        let mut map = self.streams.lock().expect("stream map");
+        if let Some(s) = map.get(id) {
+            return s.clone();
+        }
+        let worker = (self.next_worker.fetch_add(1, Ordering::Relaxed) % self.workers.len() as u64) as usize;
+        let s = Arc::new(Stream {
+            id: id.into(),
+            worker,
+            queue: Mutex::new(VecDeque::with_capacity(self.cfg.queue_depth)),
+            scheduled: AtomicBool::new(false),
+            rate: AtomicU64::new(f64::NAN.to_bits()),
+            counters: Counters::default(),
+            status: AtomicI32::new(-1),
+            alarm: AtomicBool::new(false),
+        });
+        map.insert(s.id.clone(), s.clone());
+        s
+    }
+
+    fn on_measured(&self, sample: &Sample) {
+        let Some(id) = self.measured.stream(sample.key_expr().as_str()) else {
+            inc(&self.retired.rejected);
+            return;
+        };
+        let s = self.stream(id);
+        inc(&s.counters.received);
+        let reading = match payload::decode(sample.payload()) {
+            Ok(r) => r,
+            Err((Rejection::NotFinite, Some(r))) => {
+                // Its place in the sequence counts: it reaches the filter as a lost sample.
+                inc(&s.counters.rejected);
+                Reading { value: f64::NAN, ..r }
+            }
+            Err(_) => {
+                inc(&s.counters.rejected);
+                return;
+            }
+        };
+        let rate = f64::from_bits(s.rate.load(Ordering::Acquire));
+        let input = Input {
+            reading,
+            aux: if rate.is_nan() { 0.0 } else { rate },
+            arrived: Instant::now(),
+        };
+        {
+            let mut q = s.queue.lock().expect("stream queue");
+            if q.len() >= self.cfg.queue_depth {
+                q.pop_front();
+                inc(&s.counters.dropped);
+            }
+            q.push_back(input);
+        }
+        if !s.scheduled.swap(true, Ordering::AcqRel) {
+            let _ = self.workers[s.worker].send(Job::Ready(s.clone()));
+        }
+    }
+
+    fn on_rate(&self, sample: &Sample) {
+        let Some(id) = self.rate.as_ref().and_then(|p| p.stream(sample.key_expr().as_str())) else {
+            return;
+        };
+        let s = self.stream(id);
+        match payload::decode(sample.payload()) {
+            Ok(r) => s.rate.store(r.value.to_bits(), Ordering::Release),
+            Err(_) => inc(&s.counters.rejected),
+        }
+    }
+
+    fn on_alive(&self, sample: &Sample) {
+        if sample.kind() != SampleKind::Delete {
+            return;
+        }
+        if let Some(id) = self.alive.as_ref().and_then(|p| p.stream(sample.key_expr().as_str())) {
+            self.evict(id);
+        }
+    }
+
+    /// Drops a stream: its filter and publishers go, its counters join the retired ones.
+    fn evict(&self, id: &str) {
+        let Some(s) = self.streams.lock().expect("stream map").remove(id) else {
+            return;
+        };
+        self.retired.add(&s.counters.values());
+        inc(&self.evicted);
+        let _ = self.workers[s.worker].send(Job::Evict(s.id.clone()));
+    }
+
+    /// The counters as JSON: totals and per stream.
+    pub fn stats(&self) -> serde_json::Value {
+        let totals = Counters::default();
+        totals.add(&self.retired.values());
+        let mut per_stream = serde_json::Map::new();
+        let map = self.streams.lock().expect("stream map");
+        for (id, s) in map.iter() {
+            let v = s.counters.values();
+            totals.add(&v);
+            let mut entry = Counters::json(&v);
+            entry["status"] = json!(s.status.load(Ordering::Relaxed));
+            entry["alarm"] = json!(s.alarm.load(Ordering::Relaxed));
+            per_stream.insert(id.to_string(), entry);
+        }
+        json!({
+            "name": self.cfg.name,
+            "streams": map.len(),
+            "evicted": self.evicted.load(Ordering::Relaxed),
+            "totals": Counters::json(&totals.values()),
+            "per_stream": per_stream,
+        })
+    }
+
+    fn new_state(&self, s: &Arc<Stream>, now: Instant) -> Result<StreamState, String> {
+        let publisher = |template: &str, urgent: bool| -> Result<Publisher<'static>, String> {
+            let key = key_for(template, &s.id);
+            let b = self.session.declare_publisher(key.clone());
+            let b = if urgent {
+                b.priority(Priority::InteractiveHigh)
+                    .express(true)
+                    .congestion_control(CongestionControl::Block)
+            } else {
+                b
+            };
+            b.wait()
+                .map_err(|e| format!("cannot declare a publisher on {key}: {e}"))
+        };
+        let k = &self.cfg.keys;
+        Ok(StreamState {
+            shared: s.clone(),
+            filter: self.new_filter()?,
+            next_seq: None,
+            count: 0,
+            last_arrival: now,
+            last_alarm: None,
+            last_status: None,
+            corrected: publisher(&k.corrected, false)?,
+            record: k.record.as_deref().map(|t| publisher(t, false)).transpose()?,
+            alarm: publisher(&k.alarm, true)?,
+            status: publisher(&k.status, true)?,
+        })
+    }
+
+    /// A filter for a new stream (or one that starts over).
+    pub fn new_filter(&self) -> Result<Filter, String> {
+        Filter::new(&self.cfg.filter, self.models.as_ref().map_err(String::as_str))
+    }
+
+    fn put(&self, s: &Stream, p: &Publisher<'static>, bytes: zenoh::bytes::ZBytes) -> bool {
+        match p.put(bytes).wait() {
+            Ok(()) => true,
+            Err(_) => {
+                inc(&s.counters.publish_errors);
+                false
+            }
+        }
+    }
+
+    /// Runs one queued sample through the stream's filter and publishes the outcome.
+    fn process(&self, st: &mut StreamState, input: Input) {
+        let c = &st.shared.counters;
+        let ts = self.cfg.filter.sample_period;
+        let r = input.reading;
+        // The samples between the last one and this one, fed as untrusted.
+        let gap = match (r.seq, st.next_seq) {
+            (Some(seq), Some(next)) if seq < next => {
+                inc(&c.late);
+                return;
+            }
+            (Some(seq), Some(next)) => seq - next,
+            (Some(_), None) => 0,
+            (None, _) if st.count == 0 => 0,
+            (None, _) => {
+                let periods = input.arrived.saturating_duration_since(st.last_arrival).as_secs_f64() / ts;
+                if periods > 1.5 {
+                    periods.round() as u64 - 1
+                } else {
+                    0
+                }
+            }
+        };
+        if gap > 0 {
+            c.missed.fetch_add(gap, Ordering::Relaxed);
+            if gap as f64 * ts > self.cfg.max_gap {
+                if let Ok(f) = self.new_filter() {
+                    st.filter = f;
+                    inc(&c.restarts);
+                }
+            } else {
+                for _ in 0..gap {
+                    st.filter.step(f64::NAN, input.aux);
+                }
+            }
+        }
+        st.count += 1 + gap;
+        st.next_seq = r.seq.map(|s| s + 1);
+        st.last_arrival = input.arrived;
+        let o: Output = st.filter.step(r.value, input.aux);
+        let seq = r.seq.unwrap_or(st.count - 1);
+        if self.put(
+            &st.shared,
+            &st.corrected,
+            payload::corrected(r.seq, r.time, o.y_corrected),
+        ) {
+            inc(&c.published);
+        }
+        if let Some(p) = &st.record {
+            self.put(&st.shared, p, payload::record(seq, r.time, r.value, &o));
+        }
+        if st.last_alarm != Some(o.alarm) {
+            self.put(&st.shared, &st.alarm, zenoh_ext::z_serialize(&o.alarm));
+            st.last_alarm = Some(o.alarm);
+            st.shared.alarm.store(o.alarm, Ordering::Relaxed);
+        }
+        if st.last_status != Some(o.status) {
+            self.put(&st.shared, &st.status, zenoh_ext::z_serialize(&o.status));
+            st.last_status = Some(o.status);
+            st.shared.status.store(o.status, Ordering::Relaxed);
+        }
+    }
+
+    /// The staleness watchdog and the eviction of silent streams.
+    fn watch(&self, states: &mut HashMap<Arc<str>, StreamState>, now: Instant) {
+        let stale = Duration::from_secs_f64(self.cfg.stale_after);
+        let evict = Duration::from_secs_f64(self.cfg.evict_after);
+        let mut gone = Vec::new();
+        for (id, st) in states.iter_mut() {
+            let silent = now.saturating_duration_since(st.last_arrival);
+            if silent > evict {
+                gone.push(id.clone());
+            } else if silent > stale && st.last_status != Some(STALE) {
+                self.put(&st.shared, &st.status, zenoh_ext::z_serialize(&STALE));
+                st.last_status = Some(STALE);
+                st.shared.status.store(STALE, Ordering::Relaxed);
+            }
+        }
+        for id in gone {
+            self.evict(&id);
+            states.remove(&id);
+        }
+    }
+
+    fn work(&self, rx: mpsc::Receiver<Job>) {
+        let mut states: HashMap<Arc<str>, StreamState> = HashMap::new();
+        let period = Duration::from_secs_f64((self.cfg.stale_after / 4.0).clamp(0.005, 1.0));
+        let mut next_watch = Instant::now() + period;
+        loop {
+            match rx.recv_timeout(next_watch.saturating_duration_since(Instant::now())) {
+                Ok(Job::Ready(s)) => {
+                    s.scheduled.store(false, Ordering::Release);
+                    let items: Vec<Input> = s.queue.lock().expect("stream queue").drain(..).collect();
+                    if items.is_empty() {
+                        continue;
+                    }
+                    let st = match states.get_mut(&s.id) {
+                        Some(st) if Arc::ptr_eq(&st.shared, &s) => st,
+                        _ => match self.new_state(&s, items[0].arrived) {
+                            Ok(st) => states.entry(s.id.clone()).insert_entry(st).into_mut(),
+                            Err(e) => {
+                                eprintln!("fdi-bridge: stream {}: {e}", s.id);
+                                s.counters.dropped.fetch_add(items.len() as u64, Ordering::Relaxed);
+                                continue;
+                            }
+                        },
+                    };
+                    for input in items {
+                        self.process(st, input);
+                    }
+                }
+                Ok(Job::Evict(id)) => {
+                    states.remove(&id);
+                }
+                Err(RecvTimeoutError::Timeout) => {}
+                Err(RecvTimeoutError::Disconnected) => return,
+            }
+            let now = Instant::now();
+            if now >= next_watch {
+                self.watch(&mut states, now);
+                next_watch = now + period;
+            }
+        }
+    }
+}
+
+impl Bridge {
+    /// Declares the subscribers, the counters' queryable and the liveliness token, and
+    /// starts the workers.
+    ///
+    /// # Errors
+    /// A key the session refuses, filter settings or models that cannot make a filter.
+    pub fn start(cfg: BridgeConfig, session: Session) -> Result<Bridge, String> {
+        let models = match &cfg.models {
+            Some(dir) => Models::read(dir),
+            None => Err("the configuration names no models folder".into()),
+        };
+        let workers = if cfg.workers == 0 {
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        } else {
+            cfg.workers
+        };
+        let (senders, receivers): (Vec<_>, Vec<_>) = (0..workers).map(|_| mpsc::channel()).unzip();
+        let shared = Arc::new(Shared {
+            measured: StreamPattern::new(&cfg.keys.measured)?,
+            rate: cfg.keys.rate.as_deref().map(StreamPattern::new).transpose()?,
+            alive: cfg.keys.alive.as_deref().map(StreamPattern::new).transpose()?,
+            cfg,
+            session: session.clone(),
+            models,
+            streams: Mutex::new(HashMap::new()),
+            workers: senders,
+            retired: Counters::default(),
+            evicted: AtomicU64::new(0),
+            next_worker: AtomicU64::new(0),
+        });
+        // Fails here, not at the first sample, when the settings or the models are unusable.
+        shared.new_filter().map_err(|e| format!("filter: {e}"))?;
+
+        let mut threads = Vec::new();
+        for (i, rx) in receivers.into_iter().enumerate() {
+            let sh = shared.clone();
+            threads.push(
+                std::thread::Builder::new()
+                    .name(format!("fdi-worker-{i}"))
+                    .spawn(move || sh.work(rx))
+                    .map_err(|e| e.to_string())?,
+            );
+        }
+
+        let mut subscribers = Vec::new();
+        let sh = shared.clone();
+        subscribers.push(
+            session
+                .declare_subscriber(shared.cfg.keys.measured.clone())
+                .callback(move |s| sh.on_measured(&s))
+                .wait()
+                .map_err(|e| format!("keys.measured: {e}"))?,
+        );
+        if let Some(k) = shared.cfg.keys.rate.clone() {
+            let sh = shared.clone();
+            subscribers.push(
+                session
+                    .declare_subscriber(k)
+                    .callback(move |s| sh.on_rate(&s))
+                    .wait()
+                    .map_err(|e| format!("keys.rate: {e}"))?,
+            );
+        }
+        let alive = match shared.cfg.keys.alive.clone() {
+            Some(k) => {
+                let sh = shared.clone();
+                Some(
+                    session
+                        .liveliness()
+                        .declare_subscriber(k)
+                        .callback(move |s| sh.on_alive(&s))
+                        .wait()
+                        .map_err(|e| format!("keys.alive: {e}"))?,
+                )
+            }
+            None => None,
+        };
+
+        let stats_key = format!("fdi/bridge/{}/stats", shared.cfg.name);
+        let queryable = session
+            .declare_queryable(stats_key.clone())
+            .wait()
+            .map_err(|e| format!("{stats_key}: {e}"))?;
+        let sh = shared.clone();
+        threads.push(
+            std::thread::Builder::new()
+                .name("fdi-stats".into())
+                .spawn(move || {
+                    while let Ok(q) = queryable.recv() {
+                        let _ = q.reply(q.key_expr().clone(), sh.stats().to_string()).wait();
+                    }
+                })
+                .map_err(|e| e.to_string())?,
+        );
+        let token = session
+            .liveliness()
+            .declare_token(format!("fdi/bridge/{}", shared.cfg.name))
+            .wait()
+            .map_err(|e| format!("liveliness token: {e}"))?;
+        Ok(Bridge {
+            shared,
+            _subscribers: subscribers,
+            _alive: alive,
+            _token: token,
+            _threads: threads,
+        })
+    }
+}

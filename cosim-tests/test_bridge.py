@@ -1,0 +1,169 @@
+"""The zenoh field bridge on loopback (issue 10): the same stream through the FMU (fmpy) and
+through the bridge gives bit-identical outputs; lost, late, repeated and malformed samples
+are counted and do the filter no harm; silent streams go stale and are evicted."""
+
+import math
+import os
+import time
+
+import numpy as np
+import pytest
+
+from bridge_peer import BridgeProcess, Collector, measurement, record, sequenced, session, wait_until
+from cosim.fmu import Fmu
+from zenoh.ext import Float64, z_deserialize, z_serialize
+
+TS = 0.05
+N = 600
+LOST = 150  # sent with a NaN value: rejected, fed to the filter as a lost sample
+SKIPPED = 300  # never sent: a gap in the sequence, fed as a lost sample
+GARBAGE = [b"", b"\x01" * 7, b"\x02" * 25, b"\x03" * 16]
+
+
+def recorded_stream(seed=7):
+    """A robot's x with noise 0.02 m: accelerates from rest, cruises at 0.7 m/s, stops at
+    t = 15 s and dwells; a 1 m chirp (0.5 to 2 Hz) is injected from 4 s to 9 s. The rate is
+    the true speed with odometry noise."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(N) * TS
+    v = np.clip(np.minimum(t / 2.0, 1.0) * 0.7, 0, None) * (t < 15.0)
+    x = np.cumsum(v) * TS
+    f = 0.5 + (2.0 - 0.5) * (t - 4.0) / 10.0
+    attack = np.where((t >= 4.0) & (t < 9.0), np.sin(2 * np.pi * f * (t - 4.0)), 0.0)
+    y = x + rng.normal(0.0, 0.02, N) + attack
+    y[LOST] = np.nan
+    rate = v + rng.normal(0.0, 0.01, N)
+    return t, y, rate
+
+
+def through_the_fmu(dist, parameters, y, rate):
+    fmu = Fmu(os.path.join(dist, "FdiMitigation.fmu"), "bridge-twin", parameters)
+    names = ["y_corrected", "attack_estimate", "residual_score"]
+    vr_in = [fmu.vr("y_measured"), fmu.vr("aux_rate")]
+    out = []
+    try:
+        for k in range(N):
+            fmu.set_reals(vr_in, [float(y[k]), float(rate[k])])
+            fmu.step(k * TS, TS)
+            yc, est, score = fmu.get_reals([fmu.vr(n) for n in names])
+            out.append((yc, est, fmu.get("alarm"), fmu.get("status"), score))
+    finally:
+        fmu.close()
+    return out
+
+
+@pytest.fixture
+def bridge(tmp_path):
+    made = []
+
+    def start(config, **kwargs):
+        b = BridgeProcess(str(tmp_path), config, **kwargs)
+        made.append(b)
+        return b
+
+    yield start
+    for b in made:
+        b.stop()
+
+
+@pytest.mark.parametrize("use_aux_rate", [False, True], ids=["signal_only", "with_rate"])
+def test_the_bridge_gives_the_fmus_outputs_bit_for_bit(dist, bridge, use_aux_rate):
+    t, y, rate = recorded_stream()
+    # What the filter sees of the sample that never comes: a lost one, with the latest rate
+    # the bridge knows when the gap shows (that of the sample after it).
+    seen_y, seen_rate = y.copy(), rate.copy()
+    seen_y[SKIPPED], seen_rate[SKIPPED] = np.nan, rate[SKIPPED + 1]
+    expected = through_the_fmu(dist, {"use_aux_rate": use_aux_rate}, seen_y, seen_rate)
+    assert any(e[2] for e in expected), "the attack raises the alarm in the FMU"
+
+    b = bridge({"filter": {"use_aux_rate": use_aux_rate}, "keys": {"rate": "robot/*/odom/rate"}, "queue_depth": 100000})
+    z = session([b.endpoint])
+    try:
+        records = Collector(z, "robot/r1/pose/record", record)
+        corrected = Collector(z, "robot/r1/pose/corrected", sequenced)
+        time.sleep(0.5)
+        for k in range(N):
+            if k == SKIPPED:
+                continue
+            z.put("robot/r1/odom/rate", measurement(k, t[k], rate[k]))
+            z.put("robot/r1/pose/measured", measurement(k, t[k], y[k]))
+            if k % 97 == 0:
+                z.put("robot/r1/pose/measured", GARBAGE[(k // 97) % len(GARBAGE)])
+        got = records.wait_for(N - 1)
+        assert len(got) == N - 1
+        assert len(corrected.wait_for(N - 1)) == N - 1
+        by_seq = {r[1][0]: r[1] for r in got}
+        assert sorted(by_seq) == [k for k in range(N) if k != SKIPPED]
+        mismatches = []
+        for k, (seq, tk, ym, yc, est, alarm, status, score) in sorted(by_seq.items()):
+            want = expected[k]
+            if (yc, est, alarm, status, score) != want:
+                mismatches.append((k, (yc, est, alarm, status, score), want))
+            assert tk == t[k]
+        assert not mismatches, f"{len(mismatches)} samples differ, first {mismatches[:3]}"
+        assert all(math.isfinite(r[1][2]) for r in corrected.items)
+        garbage = len(range(0, N, 97))
+        s = b.stats(z)["per_stream"]["r1"]
+        assert s["received"] == N - 1 + garbage
+        assert s["rejected"] == garbage + 1  # the garbage and the NaN
+        assert (s["missed"], s["late"], s["dropped"], s["restarts"]) == (1, 0, 0, 0)
+        assert s["published"] == N - 1
+        assert b.alive()
+    finally:
+        z.close()
+
+
+def test_late_and_repeated_samples_are_counted_and_not_fed(bridge):
+    b = bridge({"queue_depth": 1000})
+    z = session([b.endpoint])
+    try:
+        out = Collector(z, "robot/r3/pose/corrected", sequenced)
+        time.sleep(0.5)
+        for k in range(40):
+            z.put("robot/r3/pose/measured", measurement(k, k * TS, 0.035 * k))
+        z.put("robot/r3/pose/measured", measurement(20, 20 * TS, 99.0))  # late
+        z.put("robot/r3/pose/measured", measurement(39, 39 * TS, 99.0))  # repeated
+        z.put("robot/r3/pose/measured", measurement(40, 40 * TS, 0.035 * 40))
+        got = out.wait_for(41)
+        assert [g[1][0] for g in got] == list(range(41))
+        assert all(abs(g[1][2] - 0.035 * g[1][0]) < 1e-9 for g in got), "the 99s were never fed"
+        s = wait_until(lambda: (lambda s: s if s["late"] == 2 else None)(b.stats(z)["per_stream"]["r3"]))
+        assert (s["late"], s["received"], s["published"]) == (2, 43, 41)
+    finally:
+        z.close()
+
+
+def test_a_silent_stream_goes_stale_and_is_evicted(bridge):
+    b = bridge({"stale_after": 0.3, "evict_after": 1.5})
+    z = session([b.endpoint])
+    try:
+        status = Collector(z, "robot/r4/pose/status", lambda p: z_deserialize(int, p))
+        time.sleep(0.5)
+        for k in range(30):
+            z.put("robot/r4/pose/measured", measurement(k, k * TS, 0.01 * k))
+            time.sleep(0.002)
+        seen = wait_until(lambda: [v for _, v in status.items if v == 4], timeout=3.0)
+        assert seen, f"no stale status (4) published: {status.items}"
+        values = [v for _, v in status.items]
+        assert values[0] == 3 and values[-1] == 4, values  # warming up first, stale last
+        assert wait_until(lambda: b.stats(z)["evicted"] == 1, timeout=5.0)
+        s = b.stats(z)
+        assert s["streams"] == 0 and s["totals"]["published"] == 30
+    finally:
+        z.close()
+
+
+def test_a_publisher_whose_liveliness_ends_is_evicted(bridge):
+    b = bridge({})
+    z = session([b.endpoint])
+    try:
+        token = z.liveliness().declare_token("robot/r5/alive")
+        time.sleep(0.5)
+        for k in range(10):
+            z.put("robot/r5/pose/measured", z_serialize(Float64(0.1 * k)))
+        assert wait_until(lambda: b.stats(z)["streams"] == 1)
+        token.undeclare()
+        assert wait_until(lambda: b.stats(z)["evicted"] == 1, timeout=5.0)
+        assert b.stats(z)["totals"]["received"] == 10
+    finally:
+        z.close()

@@ -1,0 +1,454 @@
+//! One online filter per measured stream: the composition that the FMU and the zenoh
+//! bridge both wrap (issue 10, item 1).
+//!
+//! A [`FilterConfig`] holds the user's settings in the user's units (seconds, per second),
+//! under the names of the FMU's parameters; [`Models`] is a handle on the learned models,
+//! read and checked once and shared by every filter built from it; a [`Filter`] is the
+//! mitigator with the forecaster the config chooses, fed one sample per `sample_period`.
+//! Nothing here knows about FMI or zenoh.
+
+use std::path::Path;
+use std::sync::{Arc, OnceLock};
+
+use fdi_pipeline::estimator::{
+    model_index, ArConfig, DegradedPolicy, Evaluation, ForecastChoice, GateConfig, LevelShift, Mitigator,
+    MitigatorConfig, MitigatorState, Mode, Status,
+};
+use serde::{Deserialize, Serialize};
+
+use crate::online::{model_number, StackForecaster, MODEL_NUMBERS};
+use crate::stack::{ModelFiles, ModelStack, CONFIG_FILE};
+
+/// Default `max_mitigation` [s], chosen from the campaign (README, "No harm").
+pub const DEFAULT_MAX_MITIGATION: f64 = 2.0;
+
+/// Default `reckon_horizon` [s], chosen from the campaign (README, "No harm").
+pub const DEFAULT_RECKON_HORIZON: f64 = 20.0;
+
+/// The forecaster behind the residual gate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ForecasterKind {
+    /// The least-squares AR(p), ARX with the rate.
+    LeastSquares,
+    /// Stage I and eq 3.13 selection among the base models of the stack.
+    LearnedStack,
+    /// One base model of the stack alone, by its `selected_model` number (2..=8).
+    Base(i32),
+}
+
+impl ForecasterKind {
+    /// The FMU's `forecaster` code: 0, 1, or the base model's number.
+    pub fn code(self) -> i32 {
+        match self {
+            ForecasterKind::LeastSquares => 0,
+            ForecasterKind::LearnedStack => 1,
+            ForecasterKind::Base(n) => n,
+        }
+    }
+
+    pub fn from_code(code: i32) -> Option<Self> {
+        match code {
+            0 => Some(ForecasterKind::LeastSquares),
+            1 => Some(ForecasterKind::LearnedStack),
+            n if MODEL_NUMBERS.iter().any(|&(_, m)| m == n) => Some(ForecasterKind::Base(n)),
+            _ => None,
+        }
+    }
+
+    /// The name of the FMU's enumeration item.
+    pub fn name(self) -> &'static str {
+        match self {
+            ForecasterKind::LeastSquares => "least_squares",
+            ForecasterKind::LearnedStack => "learned_stack",
+            ForecasterKind::Base(n) => MODEL_NUMBERS
+                .iter()
+                .find(|&&(_, m)| m == n)
+                .map_or("unknown", |&(name, _)| name),
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "least_squares" => Some(ForecasterKind::LeastSquares),
+            "learned_stack" => Some(ForecasterKind::LearnedStack),
+            other => model_number(other).map(ForecasterKind::Base),
+        }
+    }
+}
+
+impl Serialize for ForecasterKind {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+impl<'de> Deserialize<'de> for ForecasterKind {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let name = String::deserialize(d)?;
+        ForecasterKind::from_name(&name).ok_or_else(|| {
+            let mut known = vec!["least_squares", "learned_stack"];
+            known.extend(MODEL_NUMBERS.iter().map(|&(n, _)| n));
+            serde::de::Error::custom(format!("unknown forecaster {name:?}, expected one of {known:?}"))
+        })
+    }
+}
+
+/// The settings of one filter, named and in the units of the FMU's parameters (the FMU's
+/// `modelDescription.xml` documents each one).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FilterConfig {
+    /// Seconds between samples.
+    pub sample_period: f64,
+    pub ar_order: usize,
+    pub window: usize,
+    pub use_aux_rate: bool,
+    pub mode: Mode,
+    pub forecaster: ForecasterKind,
+    pub cusum_drift: f64,
+    pub cusum_threshold: f64,
+    pub jump_threshold: f64,
+    pub clear_threshold: f64,
+    pub clear_samples: usize,
+    pub residual_floor: f64,
+    pub drift_horizon: f64,
+    pub drift_window: usize,
+    /// Seconds (0 = unbounded).
+    pub max_mitigation: f64,
+    /// Seconds (0 = unbounded).
+    pub max_dead_reckoning: f64,
+    /// Seconds (0 = off).
+    pub reckon_horizon: f64,
+    pub degraded_policy: DegradedPolicy,
+    /// Per second.
+    pub rate_limit: f64,
+    /// Per second squared.
+    pub accel_limit: f64,
+    pub trend_window: usize,
+    pub level_shift: LevelShift,
+    pub warmup: usize,
+}
+
+impl Default for FilterConfig {
+    fn default() -> Self {
+        let d = MitigatorConfig::default();
+        FilterConfig {
+            sample_period: 0.05,
+            ar_order: d.ar.order,
+            window: d.ar.window,
+            use_aux_rate: d.ar.use_aux,
+            mode: d.mode,
+            forecaster: ForecasterKind::LeastSquares,
+            cusum_drift: d.gate.drift,
+            cusum_threshold: d.gate.threshold,
+            jump_threshold: d.gate.jump,
+            clear_threshold: d.gate.clear,
+            clear_samples: d.gate.clear_samples,
+            residual_floor: d.gate.sigma_floor,
+            drift_horizon: d.gate.drift_horizon,
+            drift_window: d.drift_window,
+            max_mitigation: DEFAULT_MAX_MITIGATION,
+            max_dead_reckoning: 0.0,
+            reckon_horizon: DEFAULT_RECKON_HORIZON,
+            degraded_policy: d.degraded_policy,
+            rate_limit: d.rate_limit,
+            accel_limit: d.accel_limit,
+            trend_window: d.trend_window,
+            level_shift: d.level_shift,
+            warmup: d.warmup,
+        }
+    }
+}
+
+impl FilterConfig {
+    /// A bound in seconds as samples (0 = unbounded).
+    fn samples_of(&self, seconds: f64) -> usize {
+        (seconds / self.sample_period).round().min(1e9) as usize
+    }
+
+    /// The mitigator's settings, in samples.
+    ///
+    /// # Errors
+    /// A sample period or a bound in seconds that is not a finite number in range; the
+    /// mitigator's own checks follow in [`Filter::new`].
+    pub fn mitigator_config(&self) -> Result<MitigatorConfig, String> {
+        if !(self.sample_period.is_finite() && self.sample_period > 0.0) {
+            return Err(format!("Expected sample_period > 0, got {}", self.sample_period));
+        }
+        for (name, v) in [
+            ("max_mitigation", self.max_mitigation),
+            ("max_dead_reckoning", self.max_dead_reckoning),
+            ("reckon_horizon", self.reckon_horizon),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("Expected {name} >= 0, got {v}"));
+            }
+        }
+        Ok(MitigatorConfig {
+            ar: ArConfig {
+                order: self.ar_order,
+                window: self.window,
+                use_aux: self.use_aux_rate,
+                // aux_rate is per second: one sample moves the signal by T_s times the rate.
+                rate_gain: self.sample_period,
+            },
+            gate: GateConfig {
+                drift: self.cusum_drift,
+                threshold: self.cusum_threshold,
+                jump: self.jump_threshold,
+                clear: self.clear_threshold,
+                clear_samples: self.clear_samples,
+                drift_horizon: self.drift_horizon,
+                sigma_floor: self.residual_floor,
+            },
+            mode: self.mode,
+            warmup: self.warmup,
+            drift_window: self.drift_window,
+            max_alarm: self.samples_of(self.max_mitigation),
+            max_alarm_aux: self.samples_of(self.max_dead_reckoning),
+            degraded_policy: self.degraded_policy,
+            trend_window: self.trend_window,
+            rate_limit: self.rate_limit,
+            level_shift: self.level_shift,
+            accel_limit: self.accel_limit,
+            reckon_horizon: self.samples_of(self.reckon_horizon),
+        })
+    }
+}
+
+/// The learned models of a deployment: read and checked against their sha256 once
+/// ([`Models::read`]); tract parses and optimises them the first time a filter asks for a
+/// learned forecaster, once for every filter built from the handle.
+pub struct Models {
+    files: ModelFiles,
+    stack: OnceLock<Result<Arc<ModelStack>, String>>,
+}
+
+impl Models {
+    /// Reads `dir/selection.json` and the files it names.
+    ///
+    /// # Errors
+    /// A missing config, a missing or changed file, a bad config.
+    pub fn read(dir: &Path) -> Result<Arc<Models>, String> {
+        if !dir.join(CONFIG_FILE).is_file() {
+            return Err(format!("{} has no {CONFIG_FILE}", dir.display()));
+        }
+        ModelFiles::read(dir)
+            .map(|files| {
+                Arc::new(Models {
+                    files,
+                    stack: OnceLock::new(),
+                })
+            })
+            .map_err(|e| format!("Cannot load the learned models: {e}"))
+    }
+
+    fn stack(&self) -> Result<Arc<ModelStack>, String> {
+        self.stack
+            .get_or_init(|| {
+                ModelStack::build(&self.files)
+                    .map(Arc::new)
+                    .map_err(|e| format!("Cannot build the learned models: {e}"))
+            })
+            .clone()
+    }
+}
+
+/// What one sample gives: the values of the FMU's signal outputs. The field order is part
+/// of the FMU's state format.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Output {
+    pub y_corrected: f64,
+    pub attack_estimate: f64,
+    pub alarm: bool,
+    pub score: f64,
+    /// [`Status`] as its number.
+    pub status: i32,
+}
+
+impl From<&Evaluation> for Output {
+    fn from(e: &Evaluation) -> Self {
+        Output {
+            y_corrected: e.output,
+            attack_estimate: e.attack_estimate,
+            alarm: e.alarm,
+            score: e.score,
+            status: e.status as i32,
+        }
+    }
+}
+
+impl Output {
+    /// Whether `status` is a [`Status`] number.
+    pub fn status_is_known(&self) -> bool {
+        (Status::Trusted as i32..=Status::WarmingUp as i32).contains(&self.status)
+    }
+}
+
+/// The online pipeline of one measured stream.
+pub struct Filter {
+    mitigator: Mitigator,
+}
+
+impl std::fmt::Debug for Filter {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Filter")
+            .field("samples", &self.samples())
+            .field("choice", &self.choice())
+            .finish_non_exhaustive()
+    }
+}
+
+impl Filter {
+    /// # Errors
+    /// Settings out of range, or a learned forecaster without usable models (`models`
+    /// says why there are none).
+    pub fn new(cfg: &FilterConfig, models: Result<&Arc<Models>, &str>) -> Result<Filter, String> {
+        let mc = cfg.mitigator_config()?;
+        let built = match (cfg.forecaster, models) {
+            (ForecasterKind::LeastSquares, _) => Mitigator::new(mc),
+            (kind, Ok(models)) => {
+                let stack = models.stack()?;
+                let f = match kind {
+                    ForecasterKind::Base(n) => StackForecaster::fixed(stack, n),
+                    _ => StackForecaster::new(stack),
+                };
+                Mitigator::with_forecaster(mc, Box::new(f.map_err(|e| e.to_string())?))
+            }
+            (kind, Err(why)) => return Err(format!("forecaster = {} needs the learned models: {why}", kind.name())),
+        };
+        Ok(Filter {
+            mitigator: built.map_err(|e| e.to_string())?,
+        })
+    }
+
+    /// What the sample `y` (with the rate `aux`) gives against the committed state; the
+    /// state does not change, so evaluating again gives the same result.
+    pub fn evaluate(&mut self, y: f64, aux: f64) -> Evaluation {
+        self.mitigator.evaluate(y, aux)
+    }
+
+    /// Commits an evaluation of the same `y` and `aux` into the state.
+    pub fn commit(&mut self, e: &Evaluation, y: f64, aux: f64) {
+        self.mitigator.commit(e, y, aux)
+    }
+
+    /// Evaluates and commits one sample. A non-finite `y` is an untrusted sample (a lost
+    /// one).
+    pub fn step(&mut self, y: f64, aux: f64) -> Output {
+        let e = self.mitigator.evaluate(y, aux);
+        self.mitigator.commit(&e, y, aux);
+        Output::from(&e)
+    }
+
+    /// Stage I's classification and the model in use (learned forecasters).
+    pub fn choice(&self) -> Option<ForecastChoice> {
+        self.mitigator.choice()
+    }
+
+    /// `complexity_level`: 0 when not classified or for the least-squares AR.
+    pub fn complexity_level(&self) -> i32 {
+        self.choice().map_or(0, |c| c.level)
+    }
+
+    /// `confidence`: 0 when not classified.
+    pub fn confidence(&self) -> f64 {
+        self.choice().map_or(0.0, |c| c.confidence)
+    }
+
+    /// `selected_model`: 1 for the least-squares AR.
+    pub fn selected_model(&self) -> i32 {
+        self.choice().map_or(model_index::LEAST_SQUARES_AR, |c| c.model)
+    }
+
+    /// Samples committed.
+    pub fn samples(&self) -> u64 {
+        self.mitigator.samples()
+    }
+
+    pub fn export_state(&self) -> MitigatorState {
+        self.mitigator.export_state()
+    }
+
+    /// # Errors
+    /// A state that does not fit these settings or holds values out of range.
+    pub fn import_state(&mut self, s: &MitigatorState) -> Result<(), String> {
+        self.mitigator.import_state(s).map_err(|e| e.to_string())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_config_reads_the_fmu_parameter_names_and_rejects_unknown_ones() {
+        let c: FilterConfig = serde_json::from_str(
+            r#"{"sample_period": 0.1, "use_aux_rate": true, "forecaster": "gru", "level_shift": "remove",
+                "max_mitigation": 3}"#,
+        )
+        .unwrap();
+        assert_eq!(c.sample_period, 0.1);
+        assert!(c.use_aux_rate);
+        assert_eq!(c.forecaster, ForecasterKind::Base(2));
+        assert_eq!(c.level_shift, LevelShift::Remove);
+        let m = c.mitigator_config().unwrap();
+        assert_eq!((m.max_alarm, m.reckon_horizon, m.ar.rate_gain), (30, 200, 0.1));
+        let e = serde_json::from_str::<FilterConfig>(r#"{"sample_perod": 0.1}"#).unwrap_err();
+        assert!(e.to_string().contains("sample_perod"), "{e}");
+        let e = serde_json::from_str::<FilterConfig>(r#"{"forecaster": "grue"}"#).unwrap_err();
+        assert!(e.to_string().contains("grue"), "{e}");
+    }
+
+    #[test]
+    fn bad_settings_and_missing_models_are_errors_not_panics() {
+        let bad = FilterConfig {
+            sample_period: 0.0,
+            ..FilterConfig::default()
+        };
+        assert!(Filter::new(&bad, Err("none")).unwrap_err().contains("sample_period"));
+        let bad = FilterConfig {
+            window: 1,
+            ..FilterConfig::default()
+        };
+        assert!(Filter::new(&bad, Err("none")).unwrap_err().contains("window"));
+        let learned = FilterConfig {
+            forecaster: ForecasterKind::LearnedStack,
+            ..FilterConfig::default()
+        };
+        let e = Filter::new(&learned, Err("no models here")).unwrap_err();
+        assert!(e.contains("learned_stack") && e.contains("no models here"), "{e}");
+    }
+
+    #[test]
+    fn forecaster_codes_and_names_round_trip() {
+        for code in 0..=8 {
+            let k = ForecasterKind::from_code(code).unwrap();
+            assert_eq!(k.code(), code);
+            assert_eq!(ForecasterKind::from_name(k.name()), Some(k));
+        }
+        assert_eq!(ForecasterKind::from_code(9), None);
+        assert_eq!(ForecasterKind::from_code(-1), None);
+    }
+
+    #[test]
+    fn step_is_evaluate_then_commit() {
+        let cfg = FilterConfig::default();
+        let mut a = Filter::new(&cfg, Err("none")).unwrap();
+        let mut b = Filter::new(&cfg, Err("none")).unwrap();
+        for k in 0..200 {
+            let y = 0.035 * k as f64 + if (100..120).contains(&k) { 1.0 } else { 0.0 };
+            let e = b.evaluate(y, 0.0);
+            // Debug, since NaN fields compare unequal.
+            assert_eq!(
+                format!("{:?}", b.evaluate(y, 0.0)),
+                format!("{e:?}"),
+                "evaluating twice changes nothing"
+            );
+            b.commit(&e, y, 0.0);
+            assert_eq!(a.step(y, 0.0), Output::from(&e));
+        }
+        assert_eq!(a.samples(), 200);
+        assert_eq!(format!("{:?}", a.export_state()), format!("{:?}", b.export_state()));
+    }
+}
