@@ -167,3 +167,73 @@ def test_a_publisher_whose_liveliness_ends_is_evicted(bridge):
         assert b.stats(z)["totals"]["received"] == 10
     finally:
         z.close()
+
+
+def test_the_bridge_reconnects_after_the_router_restarts_and_counts_what_it_missed(bridge, tmp_path):
+    from bridge_peer import ROOT, free_port
+    import subprocess
+
+    router_bin = os.path.join(ROOT, "target", "release", "fdi-router")
+    assert os.path.isfile(router_bin), f"{router_bin} is missing: `cargo test --release --workspace` builds it"
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
+
+    def router():
+        p = subprocess.Popen([router_bin, "-l", endpoint], stdout=subprocess.PIPE, text=True)
+        assert "ready" in p.stdout.readline()
+        return p
+
+    r = router()
+    # Samples go out at 100 Hz here, five times the sample clock: a long max_gap keeps the
+    # filter through the outage, which the counters then show as missed samples.
+    b = bridge({"queue_depth": 1000, "max_gap": 1000}, args=["-m", "client", "-e", endpoint])
+    z = session([endpoint], mode="client")
+    try:
+        out = Collector(z, "robot/r6/pose/corrected", sequenced)
+        time.sleep(0.5)
+        k = 0
+
+        def send(n):
+            nonlocal k
+            for _ in range(n):
+                z.put("robot/r6/pose/measured", measurement(k, k * TS, 0.035 * k))
+                k += 1
+                time.sleep(0.01)
+
+        send(50)
+        assert len(out.wait_for(50)) == 50
+        r.terminate()
+        r.wait(timeout=10)
+        send(30)  # while the router is down: lost
+        r = router()
+        # Both clients find the router again; what they put meanwhile is lost.
+        before = len(out.items)
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline and len(out.items) == before:
+            send(1)
+        assert len(out.items) > before, "no corrected sample after the router came back"
+        send(20)
+        last = k - 1
+        got = out.wait_for(len(out.items) + 1, timeout=2.0)
+        assert got[-1][1][0] == last
+        s = b.stats(z)["per_stream"]["r6"]
+        assert s["missed"] >= 30, s
+        assert s["received"] + s["missed"] == last + 1, s
+        assert s["published"] == s["received"] and s["restarts"] == 0, s
+        assert b.alive()
+    finally:
+        z.close()
+        r.terminate()
+        r.wait(timeout=10)
+
+
+def test_scenario_ii_through_the_bridge_in_real_time_matches_the_co_simulation(dist, tmp_path):
+    """The field simulator: the robots live at 20 Hz, the chirp applied on the wire, the
+    bridge's corrections fed back. On loopback every correction comes back within the 40 ms
+    deadline, and then the loop is the co-simulation's, sample for sample."""
+    from field_sim import compare
+
+    c = compare(2, dist, str(tmp_path))
+    assert c["late"] == 0, f"{c['late']} corrections missed the 40 ms deadline (max latency {c['latency_ms_max']:.1f} ms)"
+    assert c["same_corrections"]
+    assert c["field"] == c["cosim"]
+    assert c["cosim"] == pytest.approx(0.649, abs=0.001)  # the demo's Scenario II figure

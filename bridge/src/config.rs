@@ -5,6 +5,8 @@ use std::path::{Path, PathBuf};
 use fdi_models::FilterConfig;
 use serde::{Deserialize, Serialize};
 
+use crate::ros2::{self, Ros2Config};
+
 /// The key expressions of the bridge. A subscribed key has exactly one `*` chunk, which
 /// names the stream; a published key has `{id}` where the stream's name goes.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -47,6 +49,10 @@ pub enum Format {
     /// zenoh's native serialisation (`zenoh_ext::z_serialize`): an `f64`, or the tuple
     /// `(u64 sequence, f64 time, f64 value)`.
     Native,
+    /// What `rmw_zenoh` puts on the wire ([`crate::ros2`]): the measured, rate, corrected,
+    /// alarm and status keys are ROS 2 topics (`PointStamped`, `Odometry`, `PointStamped`,
+    /// `Bool`, `Int32`); the record stays native.
+    Ros2,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -56,6 +62,8 @@ pub struct BridgeConfig {
     /// served at `fdi/bridge/<name>/stats`.
     pub name: String,
     pub format: Format,
+    /// The ROS 2 mode's settings (used with `format: "ros2"`).
+    pub ros2: Ros2Config,
     pub keys: Keys,
     /// The settings of every stream's filter (the FMU's parameters, same names and units).
     pub filter: FilterConfig,
@@ -84,6 +92,7 @@ impl Default for BridgeConfig {
         BridgeConfig {
             name: "fdi-bridge".into(),
             format: Format::Native,
+            ros2: Ros2Config::default(),
             keys: Keys::default(),
             filter: FilterConfig::default(),
             models: None,
@@ -159,6 +168,27 @@ impl BridgeConfig {
             return Err("zenoh: expected an object (zenoh's configuration)".into());
         }
         Ok(())
+    }
+
+    /// The keys on the wire: in the ROS 2 mode the topics of `keys` become `rmw_zenoh` keys
+    /// (domain first, message type and hash last); the record key stays as it is.
+    pub fn wire_keys(&self) -> Keys {
+        let k = &self.keys;
+        match self.format {
+            Format::Native => k.clone(),
+            Format::Ros2 => {
+                let d = self.ros2.domain;
+                Keys {
+                    measured: ros2::data_key(d, &k.measured, ros2::POINT_STAMPED),
+                    rate: k.rate.as_deref().map(|t| ros2::data_key(d, t, ros2::ODOMETRY)),
+                    alive: k.alive.clone(),
+                    corrected: ros2::data_key(d, &k.corrected, ros2::POINT_STAMPED),
+                    record: k.record.clone(),
+                    alarm: ros2::data_key(d, &k.alarm, ros2::BOOL),
+                    status: ros2::data_key(d, &k.status, ros2::INT32),
+                }
+            }
+        }
     }
 
     /// zenoh's configuration, with multicast scouting off unless the file turns it on.

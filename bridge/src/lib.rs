@@ -9,6 +9,7 @@
 pub mod config;
 pub mod node;
 pub mod payload;
+pub mod ros2;
 
 pub use config::BridgeConfig;
 pub use node::Bridge;

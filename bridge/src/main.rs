@@ -64,12 +64,9 @@ fn run(args: Args) -> Result<(), String> {
         .wait()
         .map_err(|e| format!("zenoh: {e}"))?;
     let name = cfg.name.clone();
-    let measured = cfg.keys.measured.clone();
     let bridge = Bridge::start(cfg, session.clone())?;
-    println!(
-        "fdi-bridge {name} ready: {measured} -> {}",
-        bridge.shared.cfg.keys.corrected
-    );
+    let keys = &bridge.shared.keys;
+    println!("fdi-bridge {name} ready: {} -> {}", keys.measured, keys.corrected);
     match args.duration {
         Some(s) => std::thread::sleep(Duration::from_secs_f64(s.max(0.0))),
         None => loop {
@@ -83,6 +80,8 @@ fn run(args: Args) -> Result<(), String> {
 }
 
 fn main() -> std::process::ExitCode {
+    // zenoh's own diagnostics on stderr: errors by default, more with RUST_LOG.
+    zenoh::init_log_from_env_or("error");
     match run(Args::parse()) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {

@@ -20,8 +20,9 @@ use zenoh::qos::{CongestionControl, Priority};
 use zenoh::sample::{Sample, SampleKind};
 use zenoh::{Session, Wait};
 
-use crate::config::{key_for, BridgeConfig, StreamPattern};
+use crate::config::{key_for, BridgeConfig, Format, Keys, StreamPattern};
 use crate::payload::{self, Reading, Rejection, STALE};
+use crate::ros2::{self, Attachment, Odometry, PointStamped};
 
 /// The counters of one stream (and, summed, of the bridge).
 #[derive(Default)]
@@ -96,6 +97,8 @@ fn inc(c: &AtomicU64) {
 /// One queued sample.
 struct Input {
     reading: Reading,
+    /// ROS 2 mode: the message, which the correction repeats with its coordinate replaced.
+    message: Option<Box<PointStamped>>,
     /// The stream's latest rate when the sample arrived (0 before any).
     aux: f64,
     arrived: Instant,
@@ -120,6 +123,14 @@ enum Job {
     Evict(Arc<str>),
 }
 
+/// One publisher of a stream, with what the ROS 2 mode's attachment needs.
+struct Out {
+    publisher: Publisher<'static>,
+    gid: [u8; 16],
+    /// Samples put so far.
+    seq: i64,
+}
+
 /// What the worker owns of one stream.
 struct StreamState {
     shared: Arc<Stream>,
@@ -131,15 +142,17 @@ struct StreamState {
     last_arrival: Instant,
     last_alarm: Option<bool>,
     last_status: Option<i32>,
-    corrected: Publisher<'static>,
-    record: Option<Publisher<'static>>,
-    alarm: Publisher<'static>,
-    status: Publisher<'static>,
+    corrected: Out,
+    record: Option<Out>,
+    alarm: Out,
+    status: Out,
 }
 
 /// The parts of the bridge every thread sees.
 pub struct Shared {
     pub cfg: BridgeConfig,
+    /// The keys on the wire (`cfg.keys`, or their `rmw_zenoh` form in the ROS 2 mode).
+    pub keys: Keys,
     session: Session,
     models: Result<Arc<Models>, String>,
     measured: StreamPattern,
@@ -191,7 +204,15 @@ impl Shared {
         };
         let s = self.stream(id);
         inc(&s.counters.received);
-        let reading = match payload::decode(sample.payload()) {
+        let (decoded, message) = match self.cfg.format {
+            Format::Native => (payload::decode(sample.payload()), None),
+            Format::Ros2 => match self.decode_ros2(sample) {
+                Ok((r, m)) if r.value.is_finite() => (Ok(r), Some(m)),
+                Ok((r, m)) => (Err((Rejection::NotFinite, Some(r))), Some(m)),
+                Err(()) => (Err((Rejection::Malformed, None)), None),
+            },
+        };
+        let reading = match decoded {
             Ok(r) => r,
             Err((Rejection::NotFinite, Some(r))) => {
                 // Its place in the sequence counts: it reaches the filter as a lost sample.
@@ -206,6 +227,7 @@ impl Shared {
         let rate = f64::from_bits(s.rate.load(Ordering::Acquire));
         let input = Input {
             reading,
+            message,
             aux: if rate.is_nan() { 0.0 } else { rate },
             arrived: Instant::now(),
         };
@@ -227,10 +249,37 @@ impl Shared {
             return;
         };
         let s = self.stream(id);
-        match payload::decode(sample.payload()) {
-            Ok(r) => s.rate.store(r.value.to_bits(), Ordering::Release),
-            Err(_) => inc(&s.counters.rejected),
+        let rate = match self.cfg.format {
+            Format::Native => payload::decode(sample.payload()).map(|r| r.value).ok(),
+            Format::Ros2 => Odometry::decode(&sample.payload().to_bytes())
+                .ok()
+                .map(|o| o.rate(self.cfg.ros2.rate_from))
+                .filter(|r| r.is_finite()),
+        };
+        match rate {
+            Some(r) => s.rate.store(r.to_bits(), Ordering::Release),
+            None => inc(&s.counters.rejected),
         }
+    }
+
+    /// A `PointStamped` with its attachment: the reading (sequence from the attachment,
+    /// time from the header) and the message. No attachment: an unsequenced reading; one
+    /// that is not `rmw_zenoh`'s 33 bytes, or a payload that is not the message: Err.
+    fn decode_ros2(&self, sample: &Sample) -> Result<(Reading, Box<PointStamped>), ()> {
+        let m = PointStamped::decode(&sample.payload().to_bytes()).map_err(|_| ())?;
+        let seq = match sample.attachment() {
+            None => None,
+            Some(a) => {
+                let a = Attachment::decode(&a.to_bytes()).ok_or(())?;
+                Some(u64::try_from(a.sequence_number).map_err(|_| ())?)
+            }
+        };
+        let r = Reading {
+            seq,
+            time: m.header.time(),
+            value: m.get(self.cfg.ros2.axis),
+        };
+        Ok((r, Box::new(m)))
     }
 
     fn on_alive(&self, sample: &Sample) {
@@ -276,8 +325,10 @@ impl Shared {
     }
 
     fn new_state(&self, s: &Arc<Stream>, now: Instant) -> Result<StreamState, String> {
-        let publisher = |template: &str, urgent: bool| -> Result<Publisher<'static>, String> {
+        let zid = self.session.zid().to_string();
+        let publisher = |template: &str, urgent: bool| -> Result<Out, String> {
             let key = key_for(template, &s.id);
+            let gid = ros2::gid_for(&zid, &key);
             let b = self.session.declare_publisher(key.clone());
             let b = if urgent {
                 b.priority(Priority::InteractiveHigh)
@@ -286,10 +337,12 @@ impl Shared {
             } else {
                 b
             };
-            b.wait()
-                .map_err(|e| format!("cannot declare a publisher on {key}: {e}"))
+            let publisher = b
+                .wait()
+                .map_err(|e| format!("cannot declare a publisher on {key}: {e}"))?;
+            Ok(Out { publisher, gid, seq: 0 })
         };
-        let k = &self.cfg.keys;
+        let k = &self.keys;
         Ok(StreamState {
             shared: s.clone(),
             filter: self.new_filter()?,
@@ -310,8 +363,27 @@ impl Shared {
         Filter::new(&self.cfg.filter, self.models.as_ref().map_err(String::as_str))
     }
 
-    fn put(&self, s: &Stream, p: &Publisher<'static>, bytes: zenoh::bytes::ZBytes) -> bool {
-        match p.put(bytes).wait() {
+    /// Puts on one of the stream's publishers; in the ROS 2 mode (`ros` true) with
+    /// `rmw_zenoh`'s attachment.
+    fn put(&self, s: &Stream, out: &mut Out, bytes: zenoh::bytes::ZBytes, ros: bool) -> bool {
+        out.seq += 1;
+        let put = out.publisher.put(bytes);
+        let put = if ros {
+            let stamp = std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.as_nanos() as i64);
+            put.attachment(
+                Attachment {
+                    sequence_number: out.seq,
+                    source_timestamp: stamp,
+                    gid: out.gid,
+                }
+                .encode(),
+            )
+        } else {
+            put
+        };
+        match put.wait() {
             Ok(()) => true,
             Err(_) => {
                 inc(&s.counters.publish_errors);
@@ -361,25 +433,38 @@ impl Shared {
         st.last_arrival = input.arrived;
         let o: Output = st.filter.step(r.value, input.aux);
         let seq = r.seq.unwrap_or(st.count - 1);
-        if self.put(
-            &st.shared,
-            &st.corrected,
-            payload::corrected(r.seq, r.time, o.y_corrected),
-        ) {
+        let ros = self.cfg.format == Format::Ros2;
+        let corrected = match &input.message {
+            Some(m) if ros => m.with(self.cfg.ros2.axis, o.y_corrected).encode().into(),
+            _ => payload::corrected(r.seq, r.time, o.y_corrected),
+        };
+        if self.put(&st.shared, &mut st.corrected, corrected, ros) {
             inc(&c.published);
         }
-        if let Some(p) = &st.record {
-            self.put(&st.shared, p, payload::record(seq, r.time, r.value, &o));
+        if let Some(p) = st.record.as_mut() {
+            self.put(&st.shared, p, payload::record(seq, r.time, r.value, &o), false);
         }
         if st.last_alarm != Some(o.alarm) {
-            self.put(&st.shared, &st.alarm, zenoh_ext::z_serialize(&o.alarm));
+            let b = if ros {
+                ros2::encode_bool(o.alarm).into()
+            } else {
+                zenoh_ext::z_serialize(&o.alarm)
+            };
+            self.put(&st.shared, &mut st.alarm, b, ros);
             st.last_alarm = Some(o.alarm);
             st.shared.alarm.store(o.alarm, Ordering::Relaxed);
         }
         if st.last_status != Some(o.status) {
-            self.put(&st.shared, &st.status, zenoh_ext::z_serialize(&o.status));
+            self.put(&st.shared, &mut st.status, self.status_payload(o.status), ros);
             st.last_status = Some(o.status);
             st.shared.status.store(o.status, Ordering::Relaxed);
+        }
+    }
+
+    fn status_payload(&self, status: i32) -> zenoh::bytes::ZBytes {
+        match self.cfg.format {
+            Format::Native => zenoh_ext::z_serialize(&status),
+            Format::Ros2 => ros2::encode_i32(status).into(),
         }
     }
 
@@ -393,7 +478,8 @@ impl Shared {
             if silent > evict {
                 gone.push(id.clone());
             } else if silent > stale && st.last_status != Some(STALE) {
-                self.put(&st.shared, &st.status, zenoh_ext::z_serialize(&STALE));
+                let ros = self.cfg.format == Format::Ros2;
+                self.put(&st.shared, &mut st.status, self.status_payload(STALE), ros);
                 st.last_status = Some(STALE);
                 st.shared.status.store(STALE, Ordering::Relaxed);
             }
@@ -463,10 +549,12 @@ impl Bridge {
             cfg.workers
         };
         let (senders, receivers): (Vec<_>, Vec<_>) = (0..workers).map(|_| mpsc::channel()).unzip();
+        let keys = cfg.wire_keys();
         let shared = Arc::new(Shared {
-            measured: StreamPattern::new(&cfg.keys.measured)?,
-            rate: cfg.keys.rate.as_deref().map(StreamPattern::new).transpose()?,
-            alive: cfg.keys.alive.as_deref().map(StreamPattern::new).transpose()?,
+            measured: StreamPattern::new(&keys.measured)?,
+            rate: keys.rate.as_deref().map(StreamPattern::new).transpose()?,
+            alive: keys.alive.as_deref().map(StreamPattern::new).transpose()?,
+            keys,
             cfg,
             session: session.clone(),
             models,
@@ -494,12 +582,12 @@ impl Bridge {
         let sh = shared.clone();
         subscribers.push(
             session
-                .declare_subscriber(shared.cfg.keys.measured.clone())
+                .declare_subscriber(shared.keys.measured.clone())
                 .callback(move |s| sh.on_measured(&s))
                 .wait()
                 .map_err(|e| format!("keys.measured: {e}"))?,
         );
-        if let Some(k) = shared.cfg.keys.rate.clone() {
+        if let Some(k) = shared.keys.rate.clone() {
             let sh = shared.clone();
             subscribers.push(
                 session
@@ -509,7 +597,7 @@ impl Bridge {
                     .map_err(|e| format!("keys.rate: {e}"))?,
             );
         }
-        let alive = match shared.cfg.keys.alive.clone() {
+        let alive = match shared.keys.alive.clone() {
             Some(k) => {
                 let sh = shared.clone();
                 Some(

@@ -53,7 +53,11 @@ class Setup:
     link: tuple = None
 
 
-def run(setup: Setup, dist: str) -> Run:
+def run(setup: Setup, dist: str, link_filter=None) -> Run:
+    """`link_filter`, when given, replaces the FdiMitigation FMU in the attacked link: an
+    object whose `correct(k, t, y_attacked, aux_rate)` returns `y_corrected`,
+    `attack_estimate`, `alarm`, `residual_score` and `status` of sample k (the field
+    simulator passes the link through the zenoh bridge this way)."""
     plant = Fmu(
         os.path.join(dist, "RobotFormation.fmu"),
         "robots",
@@ -64,7 +68,7 @@ def run(setup: Setup, dist: str) -> Run:
     j, i, axis = setup.link or SCENARIO_LINK[setup.scenario]
     if setup.attack:
         attack = Fmu(os.path.join(dist, "AttackSource.fmu"), "attack", {"sample_period": setup.step, **setup.attack_parameters}, stop_time=setup.stop_time)
-    if setup.mitigation:
+    if setup.mitigation and link_filter is None:
         own_sensor = j == i if setup.link else setup.scenario == 1
         params = {"sample_period": setup.step, "use_aux_rate": setup.use_aux and own_sensor, **setup.mitigation_parameters}
         mitigation = Fmu(os.path.join(dist, "FdiMitigation.fmu"), "mitigation", params, stop_time=setup.stop_time)
@@ -92,7 +96,9 @@ def run(setup: Setup, dist: str) -> Run:
                 y_att, a = attack.get("y_attacked"), attack.get("a")
             y_cor, a_hat, alarm, score, level, model, status = y_att, 0.0, False, 0.0, 0, 0, 0
             aux = out[j - 1][5 if axis == "x" else 6]
-            if mitigation is not None:
+            if link_filter is not None and setup.mitigation:
+                y_cor, a_hat, alarm, score, status = link_filter.correct(k, t, y_att, aux)
+            elif mitigation is not None:
                 mitigation.set({"y_measured": y_att, "aux_rate": aux})
                 y_cor, a_hat, alarm = mitigation.get("y_corrected"), mitigation.get("attack_estimate"), mitigation.get("alarm")
                 score = mitigation.get("residual_score")

@@ -39,6 +39,8 @@ fn run(args: Args) -> Result<(), String> {
 }
 
 fn main() -> std::process::ExitCode {
+    // zenoh's own diagnostics on stderr: errors by default, more with RUST_LOG.
+    zenoh::init_log_from_env_or("error");
     match run(Args::parse()) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {

@@ -1,0 +1,269 @@
+//! The bridge under load (issue 10, item 6): `cargo bench -p fdi-bridge --bench streams`
+//! [`-- --streams 100,500,1000 --seconds 10 --saturate 5`].
+//!
+//! Starts `fdi-bridge` (the release binary) on a loopback port, publishes N sequenced
+//! streams at 20 Hz from one zenoh session (spread over ten instants 5 ms apart in each
+//! period) and receives the corrected samples in the same
+//! session. The time field of each measurement is the send instant, which comes back in
+//! the corrected sample, so each latency is measured on one clock: from the robot's put to
+//! the corrected sample received. Prints, per N: samples filtered and republished per
+//! second, latency p50 / p99 / max, what the bridge dropped or missed, and the bridge
+//! process's CPU time per stream. The saturation run puts as fast as one session can, for
+//! a few seconds, over 1000 streams, and reports what came back per second.
+//!
+//! Everything runs on the one machine: the load generator shares the cores with the bridge.
+
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use fdi_bridge::payload;
+use zenoh::Wait;
+
+const TS: f64 = 0.05;
+/// Instants per sample period over which the paced streams are spread (5 ms apart).
+const SLOTS: usize = 10;
+
+struct Args {
+    streams: Vec<usize>,
+    seconds: f64,
+    saturate: f64,
+}
+
+fn args() -> Args {
+    let mut a = Args {
+        streams: vec![100, 500, 1000, 2000],
+        seconds: 10.0,
+        saturate: 5.0,
+    };
+    let argv: Vec<String> = std::env::args().skip(1).collect();
+    let mut i = 0;
+    while i < argv.len() {
+        let value = argv.get(i + 1).cloned().unwrap_or_default();
+        match argv[i].as_str() {
+            "--streams" => {
+                a.streams = value
+                    .split(',')
+                    .map(|s| s.parse().expect("--streams N,N,..."))
+                    .collect()
+            }
+            "--seconds" => a.seconds = value.parse().expect("--seconds S"),
+            "--saturate" => a.saturate = value.parse().expect("--saturate S"),
+            _ => {
+                i += 1;
+                continue;
+            }
+        }
+        i += 2;
+    }
+    a
+}
+
+fn bridge_binary() -> PathBuf {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let path = root.join("target/release/fdi-bridge");
+    assert!(
+        path.is_file(),
+        "{} is missing: cargo build --release -p fdi-bridge",
+        path.display()
+    );
+    path
+}
+
+struct BridgeProcess {
+    child: Child,
+    endpoint: String,
+}
+
+impl BridgeProcess {
+    fn start(dir: &std::path::Path) -> BridgeProcess {
+        let port = std::net::TcpListener::bind("127.0.0.1:0")
+            .unwrap()
+            .local_addr()
+            .unwrap()
+            .port();
+        let endpoint = format!("tcp/127.0.0.1:{port}");
+        let config = dir.join(format!("bench-{port}.json5"));
+        // The record is left out: one corrected sample per measurement, as a robot reads it.
+        std::fs::write(
+            &config,
+            format!(
+                r#"{{ name: "bench", queue_depth: 64, stale_after: 5, evict_after: 60,
+                     keys: {{ record: null, alive: null }},
+                     zenoh: {{ mode: "peer", listen: {{ endpoints: ["{endpoint}"] }} }} }}"#
+            ),
+        )
+        .unwrap();
+        let mut child = Command::new(bridge_binary())
+            .arg("-c")
+            .arg(&config)
+            .stdout(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut line = String::new();
+        std::io::BufRead::read_line(&mut std::io::BufReader::new(child.stdout.take().unwrap()), &mut line).unwrap();
+        assert!(line.contains("ready"), "the bridge did not start: {line}");
+        BridgeProcess { child, endpoint }
+    }
+
+    /// User + system CPU seconds of the bridge process so far.
+    fn cpu_seconds(&self) -> f64 {
+        let stat = std::fs::read_to_string(format!("/proc/{}/stat", self.child.id())).unwrap();
+        let fields: Vec<&str> = stat.rsplit(')').next().unwrap().split_whitespace().collect();
+        let ticks: f64 = fields[11].parse::<f64>().unwrap() + fields[12].parse::<f64>().unwrap();
+        ticks / 100.0
+    }
+}
+
+impl Drop for BridgeProcess {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn session(endpoint: &str) -> zenoh::Session {
+    let c = format!(
+        r#"{{ mode: "peer", connect: {{ endpoints: ["{endpoint}"] }}, scouting: {{ multicast: {{ enabled: false }} }} }}"#
+    );
+    zenoh::open(zenoh::Config::from_json5(&c).unwrap()).wait().unwrap()
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    sorted[((sorted.len() - 1) as f64 * p).round() as usize]
+}
+
+struct Run {
+    streams: usize,
+    sent: u64,
+    received: usize,
+    seconds: f64,
+    latencies_ms: Vec<f64>,
+    cpu: f64,
+    stats: serde_json::Value,
+}
+
+fn stats(z: &zenoh::Session) -> serde_json::Value {
+    for _ in 0..5 {
+        let replies = z.get("fdi/bridge/bench/stats").wait().unwrap();
+        match replies.recv().map(|r| r.into_result()) {
+            Ok(Ok(s)) => return serde_json::from_slice(&s.payload().to_bytes()).unwrap(),
+            Ok(Err(e)) => eprintln!(
+                "no answer from the bridge's stats ({:?}), asking again",
+                e.payload().try_to_string()
+            ),
+            Err(e) => eprintln!("no answer from the bridge's stats ({e}), asking again"),
+        }
+    }
+    panic!("the bridge's stats queryable does not answer")
+}
+
+/// N streams at 20 Hz for `seconds` (rate = None), or as fast as possible.
+fn run(dir: &std::path::Path, streams: usize, seconds: f64, paced: bool) -> Run {
+    let bridge = BridgeProcess::start(dir);
+    let z = session(&bridge.endpoint);
+    let start = Instant::now();
+    let latencies = Arc::new(Mutex::new(Vec::with_capacity(streams * (seconds / TS) as usize + 16)));
+    let lat = latencies.clone();
+    let origin = start;
+    let _sub = z
+        .declare_subscriber("robot/*/pose/corrected")
+        .callback(move |s| {
+            if let Ok(r) = payload::decode(s.payload()) {
+                let now = origin.elapsed().as_secs_f64();
+                lat.lock().unwrap().push((now - r.time) * 1e3);
+            }
+        })
+        .wait()
+        .unwrap();
+    let publishers: Vec<_> = (0..streams)
+        .map(|i| z.declare_publisher(format!("robot/s{i}/pose/measured")).wait().unwrap())
+        .collect();
+    std::thread::sleep(Duration::from_millis(1000));
+    let cpu0 = bridge.cpu_seconds();
+    let t0 = Instant::now();
+    let mut sent = 0u64;
+    let mut k = 0u64;
+    // Paced: the streams are spread over `SLOTS` instants of each sample period, as robots
+    // that are not synchronised with each other would be.
+    let slots = if paced { SLOTS } else { 1 };
+    while t0.elapsed().as_secs_f64() < seconds {
+        for slot in 0..slots {
+            if paced {
+                let at = t0 + Duration::from_secs_f64((k as f64 + slot as f64 / slots as f64) * TS);
+                std::thread::sleep(at.saturating_duration_since(Instant::now()));
+            }
+            for (i, p) in publishers.iter().enumerate().skip(slot).step_by(slots) {
+                let y = 0.035 * k as f64 + 0.001 * i as f64;
+                let now = origin.elapsed().as_secs_f64();
+                p.put(payload::corrected(Some(k), now, y)).wait().unwrap();
+                sent += 1;
+            }
+        }
+        k += 1;
+    }
+    let elapsed = t0.elapsed().as_secs_f64();
+    // Let the last samples come back.
+    let deadline = Instant::now() + Duration::from_secs(3);
+    while latencies.lock().unwrap().len() < sent as usize && Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let cpu = bridge.cpu_seconds() - cpu0;
+    let stats = stats(&z);
+    let mut l = latencies.lock().unwrap().clone();
+    l.sort_by(f64::total_cmp);
+    let received = l.len();
+    drop(publishers);
+    z.close().wait().unwrap();
+    Run {
+        streams,
+        sent,
+        received,
+        seconds: elapsed,
+        latencies_ms: l,
+        cpu,
+        stats,
+    }
+}
+
+fn main() {
+    let a = args();
+    let dir = std::env::temp_dir().join(format!("fdi-bridge-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    println!("fdi-bridge under load: sequenced f64 streams at 20 Hz, {cores} cores shared with the load generator");
+    println!();
+    println!("| streams | sent/s | corrected back/s | p50 ms | p99 ms | max ms | dropped | missed | bridge CPU % | CPU µs per sample |");
+    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let mut runs: Vec<(Run, bool)> = a
+        .streams
+        .iter()
+        .map(|&n| (run(&dir, n, a.seconds, true), true))
+        .collect();
+    if a.saturate > 0.0 {
+        runs.push((run(&dir, 1000, a.saturate, false), false));
+    }
+    for (r, paced) in &runs {
+        let t = &r.stats["totals"];
+        let l = &r.latencies_ms;
+        println!(
+            "| {}{} | {:.0} | {:.0} | {:.3} | {:.3} | {:.2} | {} | {} | {:.0} | {:.1} |",
+            r.streams,
+            if *paced { "" } else { " (unpaced)" },
+            r.sent as f64 / r.seconds,
+            r.received as f64 / r.seconds,
+            percentile(l, 0.5),
+            percentile(l, 0.99),
+            l.last().copied().unwrap_or(f64::NAN),
+            t["dropped"],
+            t["missed"],
+            100.0 * r.cpu / r.seconds,
+            1e6 * r.cpu / (r.sent.max(1) as f64),
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -1,0 +1,496 @@
+//! The ROS 2 mode: what `rmw_zenoh` puts on the wire, for the few message types the bridge
+//! speaks.
+//!
+//! - key: `<domain>/<topic without its leading "/">/<DDS type name>/<type hash>`;
+//! - payload: CDR (XCDR1) after a 4-byte encapsulation header (`00 01 00 00`, little
+//!   endian; big-endian input, `00 00 00 00`, is read too);
+//! - attachment (33 bytes, required by `rmw_zenoh` subscribers): `i64` sequence number,
+//!   `i64` source timestamp [ns], the GID as a length byte (16) and 16 bytes, little endian.
+//!
+//! In: `geometry_msgs/msg/PointStamped` (the measured coordinate is one of x, y, z) and
+//! `nav_msgs/msg/Odometry` (the rate). Out: `PointStamped` (the input with that coordinate
+//! corrected, its header kept), `std_msgs/msg/Bool` (alarm), `std_msgs/msg/Int32` (status).
+//! The type hashes are RIHS01 (REP 2011), recomputed from the type definitions by
+//! `cosim-tests/test_bridge_ros2.py`.
+
+use serde::{Deserialize, Serialize};
+
+/// A message type as `rmw_zenoh` names it in keys.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RosType {
+    pub dds_name: &'static str,
+    pub hash: &'static str,
+}
+
+pub const POINT_STAMPED: RosType = RosType {
+    dds_name: "geometry_msgs::msg::dds_::PointStamped_",
+    hash: "RIHS01_4c0296af86e01e562e9e0405d138a01537247580076c58ea38d7923ac1045897",
+};
+pub const ODOMETRY: RosType = RosType {
+    dds_name: "nav_msgs::msg::dds_::Odometry_",
+    hash: "RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0",
+};
+pub const BOOL: RosType = RosType {
+    dds_name: "std_msgs::msg::dds_::Bool_",
+    hash: "RIHS01_feb91e995ff9ebd09c0cb3d2aed18b11077585839fb5db80193b62d74528f6c9",
+};
+pub const INT32: RosType = RosType {
+    dds_name: "std_msgs::msg::dds_::Int32_",
+    hash: "RIHS01_b6578ded3c58c626cfe8d1a6fb6e04f706f97e9f03d2727c9ff4e74b1cef0deb",
+};
+
+/// The zenoh key of a topic (given without the domain and the type, as in the bridge's
+/// `keys`) for one message type.
+pub fn data_key(domain: u32, topic: &str, ty: RosType) -> String {
+    format!("{domain}/{}/{}/{}", topic.trim_matches('/'), ty.dds_name, ty.hash)
+}
+
+/// Which coordinate of a `PointStamped` is the measured quantity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Axis {
+    X,
+    Y,
+    Z,
+}
+
+/// What of an `Odometry` is the rate of the measured quantity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum RateFrom {
+    /// The twist's linear x as it is (in the child frame).
+    #[serde(rename = "twist.linear.x")]
+    TwistX,
+    #[serde(rename = "twist.linear.y")]
+    TwistY,
+    /// The twist's linear velocity turned into the pose's frame by the pose's yaw: the rate
+    /// of the pose's x (for a robot on a plane).
+    #[serde(rename = "world.x")]
+    WorldX,
+    #[serde(rename = "world.y")]
+    WorldY,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Ros2Config {
+    /// `ROS_DOMAIN_ID`.
+    pub domain: u32,
+    pub axis: Axis,
+    pub rate_from: RateFrom,
+}
+
+impl Default for Ros2Config {
+    fn default() -> Self {
+        Ros2Config {
+            domain: 0,
+            axis: Axis::X,
+            rate_from: RateFrom::WorldX,
+        }
+    }
+}
+
+/// A CDR payload that does not hold the expected message.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BadCdr;
+
+struct Reader<'a> {
+    body: &'a [u8],
+    pos: usize,
+    little: bool,
+}
+
+impl<'a> Reader<'a> {
+    fn new(bytes: &'a [u8]) -> Result<Reader<'a>, BadCdr> {
+        let little = match bytes.get(..4) {
+            Some([0, 1, _, _]) => true,
+            Some([0, 0, _, _]) => false,
+            _ => return Err(BadCdr),
+        };
+        Ok(Reader {
+            body: &bytes[4..],
+            pos: 0,
+            little,
+        })
+    }
+
+    fn take<const N: usize>(&mut self) -> Result<[u8; N], BadCdr> {
+        self.pos = self.pos.next_multiple_of(N);
+        let b = self.body.get(self.pos..self.pos + N).ok_or(BadCdr)?;
+        self.pos += N;
+        let mut a: [u8; N] = b.try_into().map_err(|_| BadCdr)?;
+        if !self.little {
+            a.reverse();
+        }
+        Ok(a)
+    }
+
+    fn u32(&mut self) -> Result<u32, BadCdr> {
+        self.take::<4>().map(u32::from_le_bytes)
+    }
+
+    fn i32(&mut self) -> Result<i32, BadCdr> {
+        self.take::<4>().map(i32::from_le_bytes)
+    }
+
+    fn f64(&mut self) -> Result<f64, BadCdr> {
+        self.take::<8>().map(f64::from_le_bytes)
+    }
+
+    /// A CDR string: length with the terminating NUL, the bytes, the NUL.
+    fn string(&mut self) -> Result<String, BadCdr> {
+        let n = self.u32()? as usize;
+        if n == 0 {
+            return Err(BadCdr);
+        }
+        let b = self.body.get(self.pos..self.pos + n).ok_or(BadCdr)?;
+        self.pos += n;
+        if b[n - 1] != 0 {
+            return Err(BadCdr);
+        }
+        String::from_utf8(b[..n - 1].to_vec()).map_err(|_| BadCdr)
+    }
+
+    fn skip_f64s(&mut self, n: usize) -> Result<(), BadCdr> {
+        for _ in 0..n {
+            self.f64()?;
+        }
+        Ok(())
+    }
+}
+
+struct Writer {
+    out: Vec<u8>,
+}
+
+impl Writer {
+    fn new() -> Writer {
+        Writer { out: vec![0, 1, 0, 0] }
+    }
+
+    fn align(&mut self, n: usize) {
+        while !(self.out.len() - 4).is_multiple_of(n) {
+            self.out.push(0);
+        }
+    }
+
+    fn u32(&mut self, x: u32) {
+        self.align(4);
+        self.out.extend_from_slice(&x.to_le_bytes());
+    }
+
+    fn i32(&mut self, x: i32) {
+        self.align(4);
+        self.out.extend_from_slice(&x.to_le_bytes());
+    }
+
+    fn f64(&mut self, x: f64) {
+        self.align(8);
+        self.out.extend_from_slice(&x.to_le_bytes());
+    }
+
+    fn string(&mut self, s: &str) {
+        self.u32(s.len() as u32 + 1);
+        self.out.extend_from_slice(s.as_bytes());
+        self.out.push(0);
+    }
+}
+
+/// `std_msgs/msg/Header`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Header {
+    pub sec: i32,
+    pub nanosec: u32,
+    pub frame_id: String,
+}
+
+impl Header {
+    fn read(r: &mut Reader) -> Result<Header, BadCdr> {
+        Ok(Header {
+            sec: r.i32()?,
+            nanosec: r.u32()?,
+            frame_id: r.string()?,
+        })
+    }
+
+    fn write(&self, w: &mut Writer) {
+        w.i32(self.sec);
+        w.u32(self.nanosec);
+        w.string(&self.frame_id);
+    }
+
+    /// Seconds.
+    pub fn time(&self) -> f64 {
+        self.sec as f64 + self.nanosec as f64 * 1e-9
+    }
+}
+
+/// `geometry_msgs/msg/PointStamped`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PointStamped {
+    pub header: Header,
+    pub point: [f64; 3],
+}
+
+impl PointStamped {
+    pub fn decode(bytes: &[u8]) -> Result<PointStamped, BadCdr> {
+        let mut r = Reader::new(bytes)?;
+        Ok(PointStamped {
+            header: Header::read(&mut r)?,
+            point: [r.f64()?, r.f64()?, r.f64()?],
+        })
+    }
+
+    pub fn encode(&self) -> Vec<u8> {
+        let mut w = Writer::new();
+        self.header.write(&mut w);
+        for x in self.point {
+            w.f64(x);
+        }
+        w.out
+    }
+
+    pub fn get(&self, axis: Axis) -> f64 {
+        self.point[axis as usize]
+    }
+
+    pub fn with(&self, axis: Axis, value: f64) -> PointStamped {
+        let mut p = self.clone();
+        p.point[axis as usize] = value;
+        p
+    }
+}
+
+/// What the bridge reads of a `nav_msgs/msg/Odometry`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Odometry {
+    pub header: Header,
+    /// Orientation quaternion x, y, z, w.
+    pub orientation: [f64; 4],
+    /// Linear velocity in the child frame.
+    pub linear: [f64; 3],
+}
+
+impl Odometry {
+    pub fn decode(bytes: &[u8]) -> Result<Odometry, BadCdr> {
+        let mut r = Reader::new(bytes)?;
+        let header = Header::read(&mut r)?;
+        let _child_frame_id = r.string()?;
+        r.skip_f64s(3)?; // position
+        let orientation = [r.f64()?, r.f64()?, r.f64()?, r.f64()?];
+        r.skip_f64s(36)?; // pose covariance
+        let linear = [r.f64()?, r.f64()?, r.f64()?];
+        r.skip_f64s(3 + 36)?; // angular, twist covariance
+        Ok(Odometry {
+            header,
+            orientation,
+            linear,
+        })
+    }
+
+    /// The rate the configuration names.
+    pub fn rate(&self, from: RateFrom) -> f64 {
+        let [qx, qy, qz, qw] = self.orientation;
+        let [vx, vy, _] = self.linear;
+        match from {
+            RateFrom::TwistX => vx,
+            RateFrom::TwistY => vy,
+            RateFrom::WorldX | RateFrom::WorldY => {
+                let yaw = (2.0 * (qw * qz + qx * qy)).atan2(1.0 - 2.0 * (qy * qy + qz * qz));
+                let (s, c) = yaw.sin_cos();
+                if from == RateFrom::WorldX {
+                    vx * c - vy * s
+                } else {
+                    vx * s + vy * c
+                }
+            }
+        }
+    }
+
+    /// For tests and simulators: an odometry message with these fields and the rest zero.
+    pub fn encode(&self, child_frame_id: &str) -> Vec<u8> {
+        let mut w = Writer::new();
+        self.header.write(&mut w);
+        w.string(child_frame_id);
+        for _ in 0..3 {
+            w.f64(0.0);
+        }
+        for q in self.orientation {
+            w.f64(q);
+        }
+        for _ in 0..36 {
+            w.f64(0.0);
+        }
+        for v in self.linear {
+            w.f64(v);
+        }
+        for _ in 0..(3 + 36) {
+            w.f64(0.0);
+        }
+        w.out
+    }
+}
+
+/// `std_msgs/msg/Bool`.
+pub fn encode_bool(b: bool) -> Vec<u8> {
+    vec![0, 1, 0, 0, b as u8]
+}
+
+/// `std_msgs/msg/Int32`.
+pub fn encode_i32(x: i32) -> Vec<u8> {
+    let mut w = Writer::new();
+    w.i32(x);
+    w.out
+}
+
+/// The attachment `rmw_zenoh` puts on every sample.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Attachment {
+    pub sequence_number: i64,
+    /// Nanoseconds since the epoch.
+    pub source_timestamp: i64,
+    pub gid: [u8; 16],
+}
+
+impl Attachment {
+    pub const LEN: usize = 33;
+
+    pub fn encode(&self) -> Vec<u8> {
+        let mut v = Vec::with_capacity(Self::LEN);
+        v.extend_from_slice(&self.sequence_number.to_le_bytes());
+        v.extend_from_slice(&self.source_timestamp.to_le_bytes());
+        v.push(16);
+        v.extend_from_slice(&self.gid);
+        v
+    }
+
+    pub fn decode(b: &[u8]) -> Option<Attachment> {
+        if b.len() != Self::LEN || b[16] != 16 {
+            return None;
+        }
+        Some(Attachment {
+            sequence_number: i64::from_le_bytes(b[0..8].try_into().ok()?),
+            source_timestamp: i64::from_le_bytes(b[8..16].try_into().ok()?),
+            gid: b[17..33].try_into().ok()?,
+        })
+    }
+}
+
+/// A GID for one of the bridge's publishers: 16 bytes of a hash of the bridge's zenoh id
+/// and the key (FNV-1a, 64 bits, twice with different offsets).
+pub fn gid_for(zid: &str, key: &str) -> [u8; 16] {
+    let fnv = |seed: u64| {
+        let mut h = 0xcbf2_9ce4_8422_2325u64 ^ seed;
+        for b in zid.bytes().chain([0]).chain(key.bytes()) {
+            h = (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        h
+    };
+    let mut g = [0u8; 16];
+    g[..8].copy_from_slice(&fnv(0).to_le_bytes());
+    g[8..].copy_from_slice(&fnv(0x9e37_79b9_7f4a_7c15).to_le_bytes());
+    g
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_point_stamped_round_trips_with_cdr_alignment() {
+        let p = PointStamped {
+            header: Header {
+                sec: 12,
+                nanosec: 500_000_000,
+                frame_id: "map".into(),
+            },
+            point: [1.5, -2.0, 0.25],
+        };
+        let b = p.encode();
+        // Encapsulation 4, then sec 0..4, nanosec 4..8, length 8..12, "map\0" 12..16 of the
+        // body: x starts at body offset 16, already 8-aligned.
+        assert_eq!(&b[..4], &[0, 1, 0, 0]);
+        assert_eq!(b.len(), 4 + 16 + 24);
+        assert_eq!(&b[16..20], b"map\0");
+        assert_eq!(&b[20..28], &1.5f64.to_le_bytes());
+        // "odom\0" ends at body offset 17: seven bytes of padding before x at 24.
+        let q = PointStamped {
+            header: Header {
+                frame_id: "odom".into(),
+                ..p.header.clone()
+            },
+            ..p.clone()
+        };
+        let c = q.encode();
+        assert_eq!((c.len(), &c[21..28]), (4 + 24 + 24, &[0u8; 7][..]));
+        assert_eq!(&c[28..36], &1.5f64.to_le_bytes());
+        assert_eq!(PointStamped::decode(&c).unwrap(), q);
+        assert_eq!(PointStamped::decode(&b).unwrap(), p);
+        assert_eq!(p.header.time(), 12.5);
+        assert_eq!(p.with(Axis::Y, 7.0).get(Axis::Y), 7.0);
+    }
+
+    #[test]
+    fn big_endian_input_is_read() {
+        let mut b = vec![0u8, 0, 0, 0];
+        b.extend_from_slice(&3i32.to_be_bytes());
+        b.extend_from_slice(&0u32.to_be_bytes());
+        b.extend_from_slice(&1u32.to_be_bytes());
+        b.push(0);
+        b.extend_from_slice(&[0; 3]);
+        for x in [1.0f64, 2.0, 3.0] {
+            b.extend_from_slice(&x.to_be_bytes());
+        }
+        let p = PointStamped::decode(&b).unwrap();
+        assert_eq!(
+            (p.header.sec, p.header.frame_id.as_str(), p.point),
+            (3, "", [1.0, 2.0, 3.0])
+        );
+    }
+
+    #[test]
+    fn garbage_is_bad_cdr_not_a_panic() {
+        let good = PointStamped::default().encode();
+        for n in 0..good.len() {
+            assert_eq!(PointStamped::decode(&good[..n]), Err(BadCdr), "{n} bytes");
+        }
+        let mut huge = good.clone();
+        huge[12..16].copy_from_slice(&u32::MAX.to_le_bytes());
+        assert_eq!(PointStamped::decode(&huge), Err(BadCdr));
+        assert_eq!(PointStamped::decode(&[9, 9, 9, 9, 1, 2, 3]), Err(BadCdr));
+        assert_eq!(Odometry::decode(&good), Err(BadCdr));
+    }
+
+    #[test]
+    fn odometry_gives_the_rate_in_the_pose_frame() {
+        let yaw = std::f64::consts::FRAC_PI_2;
+        let o = Odometry {
+            header: Header::default(),
+            orientation: [0.0, 0.0, (yaw / 2.0).sin(), (yaw / 2.0).cos()],
+            linear: [0.7, 0.0, 0.0],
+        };
+        let d = Odometry::decode(&o.encode("base_link")).unwrap();
+        assert_eq!(d, o);
+        assert_eq!(d.rate(RateFrom::TwistX), 0.7);
+        assert!(d.rate(RateFrom::WorldX).abs() < 1e-12);
+        assert!((d.rate(RateFrom::WorldY) - 0.7).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_attachment_is_33_bytes() {
+        let a = Attachment {
+            sequence_number: 5,
+            source_timestamp: 1_700_000_000_000_000_000,
+            gid: gid_for("zid", "0/robot/r1/pose/corrected"),
+        };
+        let b = a.encode();
+        assert_eq!(b.len(), 33);
+        assert_eq!(b[16], 16);
+        assert_eq!(Attachment::decode(&b), Some(a));
+        assert_eq!(Attachment::decode(&b[..32]), None);
+        assert_ne!(gid_for("zid", "a"), gid_for("zid", "b"));
+        assert_eq!(
+            data_key(0, "/robot/*/pose/measured", POINT_STAMPED),
+            "0/robot/*/pose/measured/geometry_msgs::msg::dds_::PointStamped_/RIHS01_4c0296af86e01e562e9e0405d138a01537247580076c58ea38d7923ac1045897"
+        );
+    }
+}
