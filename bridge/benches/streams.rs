@@ -6,7 +6,8 @@
 //! period) and receives the corrected samples in the same
 //! session. The time field of each measurement is the send instant, which comes back in
 //! the corrected sample, so each latency is measured on one clock: from the robot's put to
-//! the corrected sample received. Prints, per N: samples filtered and republished per
+//! the corrected sample received. The first 2 s (each stream's first sample creates its
+//! filter and declares its keys) are a warm-up and not measured. Prints, per N: samples filtered and republished per
 //! second, latency p50 / p99 / max, what the bridge dropped or missed, and the bridge
 //! process's CPU time per stream. The saturation run puts as fast as one session can, for
 //! a few seconds, over 1000 streams, and reports what came back per second.
@@ -24,6 +25,9 @@ use zenoh::Wait;
 const TS: f64 = 0.05;
 /// Instants per sample period over which the paced streams are spread (5 ms apart).
 const SLOTS: usize = 10;
+/// Samples per stream (2 s at 20 Hz) before the measurement starts: the bridge creates
+/// each stream's filter and declares its keys on its first sample.
+const WARMUP_SAMPLES: u64 = 40;
 
 struct Args {
     streams: Vec<usize>,
@@ -174,27 +178,48 @@ fn run(dir: &std::path::Path, streams: usize, seconds: f64, paced: bool) -> Run 
         .declare_subscriber("robot/*/pose/corrected")
         .callback(move |s| {
             if let Ok(r) = payload::decode(s.payload()) {
-                let now = origin.elapsed().as_secs_f64();
-                lat.lock().unwrap().push((now - r.time) * 1e3);
+                // The warm-up (streams created, keys declared) is not measured.
+                if r.seq.is_some_and(|k| k >= WARMUP_SAMPLES) {
+                    let now = origin.elapsed().as_secs_f64();
+                    lat.lock().unwrap().push((now - r.time) * 1e3);
+                }
             }
         })
         .wait()
         .unwrap();
     let publishers: Vec<_> = (0..streams)
-        .map(|i| z.declare_publisher(format!("robot/s{i}/pose/measured")).wait().unwrap())
+        .map(|i| {
+            // A robot's publisher on its declared key (zenoh keeps the route).
+            let ke = z.declare_keyexpr(format!("robot/s{i}/pose/measured")).wait().unwrap();
+            z.declare_publisher(ke).wait().unwrap()
+        })
+        .collect();
+    // The robots' side of the corrected keys, declared too (each robot reads its own).
+    let _corrected: Vec<_> = (0..streams)
+        .map(|i| z.declare_keyexpr(format!("robot/s{i}/pose/corrected")).wait().unwrap())
         .collect();
     std::thread::sleep(Duration::from_millis(1000));
-    let cpu0 = bridge.cpu_seconds();
-    let t0 = Instant::now();
+    let mut cpu0 = bridge.cpu_seconds();
+    let warmup = WARMUP_SAMPLES as f64 * TS;
+    let seconds = seconds + warmup;
+    let mut t0 = Instant::now();
+    let start_of_run = t0;
     let mut sent = 0u64;
     let mut k = 0u64;
+    let mut measuring = false;
     // Paced: the streams are spread over `SLOTS` instants of each sample period, as robots
     // that are not synchronised with each other would be.
     let slots = if paced { SLOTS } else { 1 };
-    while t0.elapsed().as_secs_f64() < seconds {
+    while start_of_run.elapsed().as_secs_f64() < seconds {
+        if !measuring && k == WARMUP_SAMPLES {
+            measuring = true;
+            cpu0 = bridge.cpu_seconds();
+            sent = 0;
+            t0 = Instant::now();
+        }
         for slot in 0..slots {
             if paced {
-                let at = t0 + Duration::from_secs_f64((k as f64 + slot as f64 / slots as f64) * TS);
+                let at = start_of_run + Duration::from_secs_f64((k as f64 + slot as f64 / slots as f64) * TS);
                 std::thread::sleep(at.saturating_duration_since(Instant::now()));
             }
             for (i, p) in publishers.iter().enumerate().skip(slot).step_by(slots) {

@@ -242,6 +242,13 @@ impl StreamPattern {
         })
     }
 
+    /// The pattern's key for one stream.
+    pub fn key_for(&self, id: &str) -> String {
+        let mut chunks: Vec<&str> = self.key.split('/').collect();
+        chunks[self.chunk] = id;
+        chunks.join("/")
+    }
+
     /// The stream's name in a key that matches the pattern.
     pub fn stream<'k>(&self, key: &'k str) -> Option<&'k str> {
         key.split('/').nth(self.chunk).filter(|c| !c.is_empty())
@@ -293,6 +300,7 @@ mod tests {
     fn the_star_chunk_names_the_stream() {
         let p = StreamPattern::new("robot/*/pose/measured").unwrap();
         assert_eq!(p.stream("robot/r7/pose/measured"), Some("r7"));
+        assert_eq!(p.key_for("r7"), "robot/r7/pose/measured");
         assert!(StreamPattern::new("robot/a*/x").is_err());
         assert!(StreamPattern::new("robot/x").is_err());
         assert!(StreamPattern::new("*/*/x").is_err());

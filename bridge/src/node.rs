@@ -146,6 +146,11 @@ struct StreamState {
     record: Option<Out>,
     alarm: Out,
     status: Out,
+    /// The stream's keys (measured, rate and the published ones), declared so that zenoh
+    /// keeps their routes: a sample on an undeclared key is matched against every key the
+    /// session knows, which made the bridge's cost per sample grow with the number of
+    /// streams. Undeclared when the stream goes ([`Shared::retire`]).
+    declared: Vec<zenoh::key_expr::KeyExpr<'static>>,
 }
 
 /// The parts of the bridge every thread sees.
@@ -326,10 +331,20 @@ impl Shared {
 
     fn new_state(&self, s: &Arc<Stream>, now: Instant) -> Result<StreamState, String> {
         let zid = self.session.zid().to_string();
+        let declared = std::cell::RefCell::new(Vec::new());
+        let declare = |key: String| -> Result<zenoh::key_expr::KeyExpr<'static>, String> {
+            let ke = self
+                .session
+                .declare_keyexpr(key.clone())
+                .wait()
+                .map_err(|e| format!("cannot declare the key {key}: {e}"))?;
+            declared.borrow_mut().push(ke.clone());
+            Ok(ke)
+        };
         let publisher = |template: &str, urgent: bool| -> Result<Out, String> {
             let key = key_for(template, &s.id);
             let gid = ros2::gid_for(&zid, &key);
-            let b = self.session.declare_publisher(key.clone());
+            let b = self.session.declare_publisher(declare(key.clone())?);
             let b = if urgent {
                 b.priority(Priority::InteractiveHigh)
                     .express(true)
@@ -343,6 +358,14 @@ impl Shared {
             Ok(Out { publisher, gid, seq: 0 })
         };
         let k = &self.keys;
+        for pattern in [Some(&self.measured), self.rate.as_ref()].into_iter().flatten() {
+            declare(pattern.key_for(&s.id))?;
+        }
+        let (corrected, record) = (
+            publisher(&k.corrected, false)?,
+            k.record.as_deref().map(|t| publisher(t, false)).transpose()?,
+        );
+        let (alarm, status) = (publisher(&k.alarm, true)?, publisher(&k.status, true)?);
         Ok(StreamState {
             shared: s.clone(),
             filter: self.new_filter()?,
@@ -351,10 +374,11 @@ impl Shared {
             last_arrival: now,
             last_alarm: None,
             last_status: None,
-            corrected: publisher(&k.corrected, false)?,
-            record: k.record.as_deref().map(|t| publisher(t, false)).transpose()?,
-            alarm: publisher(&k.alarm, true)?,
-            status: publisher(&k.status, true)?,
+            corrected,
+            record,
+            alarm,
+            status,
+            declared: declared.into_inner(),
         })
     }
 
@@ -468,6 +492,15 @@ impl Shared {
         }
     }
 
+    /// Drops a stream's state: its publishers go, and its keys are undeclared, so that a
+    /// day of streams coming and going leaves nothing behind in the session.
+    fn retire(&self, st: StreamState) {
+        let StreamState { declared, .. } = st;
+        for ke in declared {
+            let _ = self.session.undeclare(ke).wait();
+        }
+    }
+
     /// The staleness watchdog and the eviction of silent streams.
     fn watch(&self, states: &mut HashMap<Arc<str>, StreamState>, now: Instant) {
         let stale = Duration::from_secs_f64(self.cfg.stale_after);
@@ -486,7 +519,9 @@ impl Shared {
         }
         for id in gone {
             self.evict(&id);
-            states.remove(&id);
+            if let Some(st) = states.remove(&id) {
+                self.retire(st);
+            }
         }
     }
 
@@ -502,9 +537,15 @@ impl Shared {
                     if items.is_empty() {
                         continue;
                     }
+                    if states.get(&s.id).is_some_and(|st| !Arc::ptr_eq(&st.shared, &s)) {
+                        // A stream evicted and back: its old state goes first.
+                        if let Some(old) = states.remove(&s.id) {
+                            self.retire(old);
+                        }
+                    }
                     let st = match states.get_mut(&s.id) {
-                        Some(st) if Arc::ptr_eq(&st.shared, &s) => st,
-                        _ => match self.new_state(&s, items[0].arrived) {
+                        Some(st) => st,
+                        None => match self.new_state(&s, items[0].arrived) {
                             Ok(st) => states.entry(s.id.clone()).insert_entry(st).into_mut(),
                             Err(e) => {
                                 eprintln!("fdi-bridge: stream {}: {e}", s.id);
@@ -518,7 +559,9 @@ impl Shared {
                     }
                 }
                 Ok(Job::Evict(id)) => {
-                    states.remove(&id);
+                    if let Some(st) = states.remove(&id) {
+                        self.retire(st);
+                    }
                 }
                 Err(RecvTimeoutError::Timeout) => {}
                 Err(RecvTimeoutError::Disconnected) => return,
