@@ -164,7 +164,9 @@ def test_a_publisher_whose_liveliness_ends_is_evicted(bridge):
         assert wait_until(lambda: b.stats(z)["streams"] == 1)
         token.undeclare()
         assert wait_until(lambda: b.stats(z)["evicted"] == 1, timeout=5.0)
-        assert b.stats(z)["totals"]["received"] == 10
+        t = b.stats(z)["totals"]
+        # What was queued when the token ended is still processed and stays in the totals.
+        assert (t["received"], t["published"], t["dropped"]) == (10, 10, 0), t
     finally:
         z.close()
 

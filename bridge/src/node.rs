@@ -120,7 +120,9 @@ pub struct Stream {
 
 enum Job {
     Ready(Arc<Stream>),
-    Evict(Arc<str>),
+    /// The stream is out of the map; its worker processes what is still queued, drops its
+    /// state and moves its counters to the retired ones.
+    Evict(Arc<Stream>),
 }
 
 /// One publisher of a stream, with what the ROS 2 mode's attachment needs.
@@ -296,14 +298,29 @@ impl Shared {
         }
     }
 
-    /// Drops a stream: its filter and publishers go, its counters join the retired ones.
+    /// Takes a stream out of the map (a sample after this creates a new one) and hands it
+    /// to its worker to be dropped.
     fn evict(&self, id: &str) {
         let Some(s) = self.streams.lock().expect("stream map").remove(id) else {
             return;
         };
+        let _ = self.workers[s.worker].send(Job::Evict(s));
+    }
+
+    /// On the stream's worker: the samples still queued are processed, the state is
+    /// dropped, and the counters move to the retired ones once nothing can change them.
+    fn finish(&self, states: &mut HashMap<Arc<str>, StreamState>, s: &Arc<Stream>) {
+        if let Some(st) = states.get_mut(&s.id).filter(|st| Arc::ptr_eq(&st.shared, s)) {
+            let items: Vec<Input> = s.queue.lock().expect("stream queue").drain(..).collect();
+            for input in items {
+                self.process(st, input);
+            }
+            if let Some(st) = states.remove(&s.id) {
+                self.retire(st);
+            }
+        }
         self.retired.add(&s.counters.values());
         inc(&self.evicted);
-        let _ = self.workers[s.worker].send(Job::Evict(s.id.clone()));
     }
 
     /// The counters as JSON: totals and per stream.
@@ -518,10 +535,14 @@ impl Shared {
             }
         }
         for id in gone {
-            self.evict(&id);
-            if let Some(st) = states.remove(&id) {
-                self.retire(st);
+            let shared = states[&id].shared.clone();
+            {
+                let mut map = self.streams.lock().expect("stream map");
+                if map.get(&id).is_some_and(|m| Arc::ptr_eq(m, &shared)) {
+                    map.remove(&id);
+                }
             }
+            self.finish(states, &shared);
         }
     }
 
@@ -535,6 +556,18 @@ impl Shared {
                     s.scheduled.store(false, Ordering::Release);
                     let items: Vec<Input> = s.queue.lock().expect("stream queue").drain(..).collect();
                     if items.is_empty() {
+                        continue;
+                    }
+                    let current = self
+                        .streams
+                        .lock()
+                        .expect("stream map")
+                        .get(&s.id)
+                        .is_some_and(|m| Arc::ptr_eq(m, &s));
+                    if !current {
+                        // Came in as the stream was evicted and after its state was dropped:
+                        // counted as dropped, so that the totals still add up.
+                        self.retired.dropped.fetch_add(items.len() as u64, Ordering::Relaxed);
                         continue;
                     }
                     if states.get(&s.id).is_some_and(|st| !Arc::ptr_eq(&st.shared, &s)) {
@@ -558,11 +591,7 @@ impl Shared {
                         self.process(st, input);
                     }
                 }
-                Ok(Job::Evict(id)) => {
-                    if let Some(st) = states.remove(&id) {
-                        self.retire(st);
-                    }
-                }
+                Ok(Job::Evict(s)) => self.finish(&mut states, &s),
                 Err(RecvTimeoutError::Timeout) => {}
                 Err(RecvTimeoutError::Disconnected) => return,
             }
