@@ -2,7 +2,8 @@
 //! access control, the bridge and the robots as its clients. A certificate from another CA
 //! cannot connect; a node with a valid certificate that the access control does not name,
 //! and a robot putting where only the bridge may, reach nobody; the robots' own traffic
-//! goes through. Certificates are made at test time.
+//! goes through. Certificates are made at test time. The same with user and password
+//! instead of certificates.
 
 #[path = "../examples/make_certs.rs"]
 mod make_certs;
@@ -96,28 +97,80 @@ fn under_the_example_router_only_the_robots_and_the_bridge_get_through() {
     tls["root_ca_certificate"] = json!(path(dir, "ca.pem"));
     tls["listen_certificate"] = json!(path(dir, "router.pem"));
     tls["listen_private_key"] = json!(path(dir, "router-key.pem"));
-    let router = zenoh::open(zenoh::Config::from_json5(&r.to_string()).unwrap())
-        .wait()
-        .unwrap();
 
     let mut b: BridgeConfig = serde_json::from_value(deploy("bridge.json5")).unwrap();
-    b.filter.use_aux_rate = false;
     b.zenoh["connect"]["endpoints"] = json!([endpoint]);
     b.zenoh["transport"]["link"]["tls"] = client_tls(dir, "fdi-bridge");
-    let bridge_session = zenoh::open(b.zenoh_config().unwrap()).wait().unwrap();
-    let bridge = Bridge::start(b, bridge_session.clone()).unwrap();
 
-    let robot = client(&endpoint, client_tls(dir, "robot-1")).unwrap();
-    let other_robot = client(&endpoint, client_tls(dir, "robot-2")).unwrap();
-    let intruder = client(&endpoint, client_tls(dir, "intruder")).unwrap();
     let rogue_tls = json!({
         "root_ca_certificate": path(dir, "ca.pem"),
         "connect_certificate": path(&dir.join("rogue"), "fdi-bridge.pem"),
         "connect_private_key": path(&dir.join("rogue"), "fdi-bridge-key.pem"),
         "enable_mtls": true,
     });
-    let rogue = client(&endpoint, rogue_tls);
-    assert!(rogue.is_err(), "a certificate from another CA must not connect");
+    check_traffic(r, b, &|name| client(&endpoint, client_tls(dir, name)), &|| {
+        client(&endpoint, rogue_tls.clone())
+    });
+}
+
+/// The documented alternative: user and password instead of certificates (plain TCP here),
+/// the access control's subjects named by user.
+#[test]
+fn with_user_and_password_only_the_robots_and_the_bridge_get_through() {
+    let dir = std::env::temp_dir().join(format!("fdi-bridge-usrpwd-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let dictionary = dir.join("users.txt");
+    let users = ["fdi-bridge", "robot-1", "robot-2", "intruder"];
+    let password = |u: &str| format!("{u}-secret");
+    let lines: Vec<String> = users.iter().map(|u| format!("{u}:{}", password(u))).collect();
+    std::fs::write(&dictionary, lines.join("\n") + "\n").unwrap();
+    let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+
+    let mut r = deploy("router.json5");
+    r["listen"]["endpoints"] = json!([endpoint]);
+    r["transport"] = json!({ "auth": { "usrpwd": { "dictionary_file": dictionary.to_string_lossy() } } });
+    for subject in r["access_control"]["subjects"].as_array_mut().unwrap() {
+        let names = subject["cert_common_names"].take();
+        subject.as_object_mut().unwrap().remove("cert_common_names");
+        subject["usernames"] = names;
+    }
+    let usrpwd = |user: &str, pass: &str| json!({ "auth": { "usrpwd": { "user": user, "password": pass } } });
+    let connect = |user: &str, pass: &str| -> zenoh::Result<Session> {
+        let mut c = deploy("robot.json5");
+        c["connect"] = json!({ "endpoints": [endpoint], "timeout_ms": 3000, "exit_on_failure": true });
+        c["transport"] = usrpwd(user, pass);
+        zenoh::open(zenoh::Config::from_json5(&c.to_string()).unwrap()).wait()
+    };
+
+    let mut b: BridgeConfig = serde_json::from_value(deploy("bridge.json5")).unwrap();
+    b.zenoh["connect"]["endpoints"] = json!([endpoint]);
+    b.zenoh["transport"] = usrpwd("fdi-bridge", &password("fdi-bridge"));
+
+    check_traffic(r, b, &|user| connect(user, &password(user)), &|| {
+        connect("fdi-bridge", "guessed")
+    });
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Under `router`: the bridge and the robots `robot-1` and `robot-2`, a node the access
+/// control does not name (`intruder`) and one that must not get in at all (`rogue`).
+fn check_traffic(
+    router: Value,
+    mut b: BridgeConfig,
+    connect: &dyn Fn(&str) -> zenoh::Result<Session>,
+    rogue: &dyn Fn() -> zenoh::Result<Session>,
+) {
+    let router = zenoh::open(zenoh::Config::from_json5(&router.to_string()).unwrap())
+        .wait()
+        .unwrap();
+    b.filter.use_aux_rate = false;
+    let bridge_session = zenoh::open(b.zenoh_config().unwrap()).wait().unwrap();
+    let bridge = Bridge::start(b, bridge_session.clone()).unwrap();
+
+    let robot = connect("robot-1").unwrap();
+    let other_robot = connect("robot-2").unwrap();
+    let intruder = connect("intruder").unwrap();
+    assert!(rogue().is_err(), "the rogue must not connect");
 
     let corrected = Arc::new(Mutex::new(Vec::new()));
     let seen = corrected.clone();
