@@ -13,7 +13,8 @@ from fmpy.fmi2 import fmi2Error
 
 from cosim.scenario import Setup, attacked_robot, deviation, run
 
-SELECTION = os.path.join(os.path.dirname(__file__), "..", "models", "selection.json")
+# The model set the FMU carries (xtask FMU_MODELS).
+SELECTION = os.path.join(os.path.dirname(__file__), "..", "models", "plant", "selection.json")
 # `selected_model` of each base model, as the modelDescription documents it.
 MODEL_NUMBERS = {"gru": 2, "lstm": 3, "cnn_lstm": 4, "resnet50_lstm": 5, "xception_lstm": 6, "ar": 7, "persistence": 8}
 SPAN = 60 + 7 * 6  # samples one Stage I image spans: M + (c' - 1)(M - L)

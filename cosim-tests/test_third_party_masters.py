@@ -45,8 +45,10 @@ from cosim.scenario import LINKS, SCENARIO_LINK, Setup, attacked_robot, deviatio
 # cosim.scenario.run [m]. The two extra steps of delay on the attacked link (see above) move
 # the figure. Measured |libcosim - fmpy| and |ecos - fmpy| (the two agree to 1e-3 m):
 #   chirp + least_squares 0.6943 vs 0.6614 -> 0.033    bias + least_squares 2.3950/2.3958 vs 2.3659 -> 0.030
-#   chirp + learned_stack 1.0047 vs 0.9753 -> 0.029    no attack            0.0287 vs 0.0    -> 0.029
-MASTER_DEVIATION_M = 0.04
+#   chirp + learned_stack 0.7273 vs 0.6756 -> 0.052    no attack            0.0287 vs 0.0    -> 0.029
+# (the learned stack's figure with the plant-trained set, models/plant; its free run follows
+# the delayed samples more than the straight line does: 0.029 with the benchmark set).
+MASTER_DEVIATION_M = {"least_squares": 0.04, "learned_stack": 0.06}
 # The same for fmpy.ssp's runner on Scenario2.ssd, twin = the same SSD with kind = none. It
 # also starts every input at 0 instead of the connected output (the robots see their
 # neighbours at the origin for the first step). Measured: chirp 0.6574 vs 0.6614 -> 0.004,
@@ -337,7 +339,7 @@ def test_the_chosen_kind_and_forecaster_take_effect(master, config, master_runs,
 def test_deviation_of_the_attacked_robot_agrees_with_fmpy(master, config, master_runs, fmpy_runs):
     measured = master_deviation(master_runs(master, config), master_runs(master, None))
     reference = float(deviation(fmpy_runs(config), fmpy_runs(None), ROBOT).max())
-    assert abs(measured - reference) <= MASTER_DEVIATION_M, f"{master} {config}: {measured:.4f} m, fmpy {reference:.4f} m"
+    assert abs(measured - reference) <= MASTER_DEVIATION_M[config[1]], f"{master} {config}: {measured:.4f} m, fmpy {reference:.4f} m"
 
 
 @pytest.mark.parametrize("master", MASTERS)

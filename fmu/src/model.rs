@@ -111,7 +111,10 @@ pub struct Dynamic {
 }
 
 impl FdiMitigation {
-    fn with_models(models: Result<Arc<Models>, String>) -> Self {
+    /// An instance on models read elsewhere (a master that runs many instances reads them
+    /// once and shares them); Err: the learned forecasters fail their initialisation
+    /// with this message.
+    pub fn with_models(models: Result<Arc<Models>, String>) -> Self {
         FdiMitigation {
             cfg: FilterConfig::default(),
             models,

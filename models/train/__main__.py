@@ -8,6 +8,10 @@
 5. `select`        assignment (eq 3.12), τ_c, selection (eq 3.13) -> models/selection.json
 6. `report`        models/REPORT.md
 
+and, apart from `all`: `plant` trains the base forecasters on the plant's own signals
+(`cargo xtask plant-data`) into models/plant/ (issue 11), `plant-select` writes its
+selection.json (after `measure-times -- --models models/plant`).
+
 Each step is also `python -m models.train STEP [args]`. The data comes from the Rust
 generator (`stage1 generate`), run by the steps that need it.
 """
@@ -16,7 +20,7 @@ import os
 import subprocess
 import sys
 
-from . import report, select, sweep, train_classifier, train_forecasters
+from . import plant, report, select, sweep, train_classifier, train_forecasters
 from .common import REPO
 
 STEPS = {
@@ -25,6 +29,8 @@ STEPS = {
     "sweep-times": sweep.main,
     "select": select.main,
     "report": lambda argv: report.main(),
+    "plant": plant.main,
+    "plant-select": plant.select_main,
 }
 
 

@@ -15,9 +15,10 @@ import torch
 from .common import ONNX_DIR, OPSET, TENSOR_DIR, sha256
 
 
-def export(model: torch.nn.Module, example: torch.Tensor, name: str, input_name: str, output_name: str):
-    ONNX_DIR.mkdir(parents=True, exist_ok=True)
-    path = ONNX_DIR / f"{name}.onnx"
+def export(model: torch.nn.Module, example: torch.Tensor, name: str, input_name: str, output_name: str,
+           directory=ONNX_DIR):
+    directory.mkdir(parents=True, exist_ok=True)
+    path = directory / f"{name}.onnx"
     model = model.cpu().eval()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -39,11 +40,11 @@ def export(model: torch.nn.Module, example: torch.Tensor, name: str, input_name:
     }
 
 
-def store_tensors(name: str, inputs: np.ndarray, outputs: np.ndarray) -> dict:
-    TENSOR_DIR.mkdir(parents=True, exist_ok=True)
+def store_tensors(name: str, inputs: np.ndarray, outputs: np.ndarray, directory=TENSOR_DIR) -> dict:
+    directory.mkdir(parents=True, exist_ok=True)
     files = {}
     for kind, value in (("input", inputs), ("output", outputs)):
-        path = TENSOR_DIR / f"{name}_{kind}.npy"
+        path = directory / f"{name}_{kind}.npy"
         np.save(path, np.ascontiguousarray(value))
         files[kind] = f"tensors/{path.name}"
     return files

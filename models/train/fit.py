@@ -27,10 +27,12 @@ def predict(model: nn.Module, x: np.ndarray, batch: int = 1024) -> np.ndarray:
 
 
 def train(model: nn.Module, name: str, x_train, y_train, x_val, y_val, loss_fn,
-          epochs: int, batch: int, lr: float, seed: int, val_batch: int = 512) -> dict:
+          epochs: int, batch: int, lr: float, seed: int, val_batch: int = 512, score=None) -> dict:
     """Adam with a one-cycle schedule; returns the timing and the loss history.
 
-    The weights of the epoch with the lowest validation loss are loaded at the end.
+    The weights of the epoch with the lowest validation loss are loaded at the end, or,
+    with `score` (a function of the model in eval mode, lower is better), of the epoch
+    with the lowest score.
     `val_batch` only bounds the memory of the validation pass (eval mode: the loss does
     not depend on it beyond float rounding).
     """
@@ -63,13 +65,21 @@ def train(model: nn.Module, name: str, x_train, y_train, x_val, y_val, loss_fn,
         with torch.no_grad():
             val = sum(loss_fn(model(xv[i : i + val_batch]), yv[i : i + val_batch]).item()
                       * len(yv[i : i + val_batch]) for i in range(0, len(xv), val_batch)) / len(xv)
-        history.append({"epoch": epoch + 1, "train_loss": total / len(x_train), "val_loss": val,
-                        "seconds": round(time.perf_counter() - start, 1)})
-        bar.set_postfix(train=f"{total / len(x_train):.4f}", val=f"{val:.4f}")
-        if val < best[0]:
-            best = (val, copy.deepcopy(model.state_dict()), epoch + 1)
+        entry = {"epoch": epoch + 1, "train_loss": total / len(x_train), "val_loss": val}
+        if score is not None:
+            model.eval()
+            entry["score"] = float(score(model))
+            model.to(dev)
+        entry["seconds"] = round(time.perf_counter() - start, 1)
+        history.append(entry)
+        bar.set_postfix(train=f"{total / len(x_train):.4f}", val=f"{val:.4f}",
+                        **({"score": f"{entry['score']:.4f}"} if score is not None else {}))
+        chosen = entry.get("score", val)
+        if chosen < best[0]:
+            best = (chosen, copy.deepcopy(model.state_dict()), epoch + 1)
     seconds = time.perf_counter() - start
     model.load_state_dict(best[1])
     model.eval()
     return {"train_seconds": round(seconds, 1), "device": str(dev), "threads": torch.get_num_threads(),
-            "epochs": epochs, "best_epoch": best[2], "best_val_loss": best[0], "history": history}
+            "epochs": epochs, "best_epoch": best[2], "best_" + ("score" if score else "val_loss"): best[0],
+            "history": history}

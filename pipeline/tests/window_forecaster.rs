@@ -191,3 +191,77 @@ fn the_learned_forecaster_refuses_the_rate_input() {
         .unwrap();
     assert!(err.0.contains("use_aux_rate"), "{}", err.0);
 }
+
+/// A forecaster that runs away when fed its own predictions: twice the last increment on
+/// top of the last sample, so a free run's slope doubles every sample.
+struct Runaway;
+
+impl WindowForecaster for Runaway {
+    fn window(&self) -> usize {
+        60
+    }
+    fn history_needed(&self) -> usize {
+        60
+    }
+    fn predict(&mut self, w: &[f64]) -> f64 {
+        let n = w.len();
+        w[n - 1] + 2.0 * (w[n - 1] - w[n - 2])
+    }
+    fn observe(&mut self, _: &History, _: u64) {}
+    fn choice(&self) -> ForecastChoice {
+        ForecastChoice {
+            level: 0,
+            confidence: 0.0,
+            model: 0,
+        }
+    }
+    fn export_state(&self) -> Vec<f64> {
+        Vec::new()
+    }
+    fn import_state(&mut self, _: &[f64]) -> Result<(), ConfigError> {
+        Ok(())
+    }
+}
+
+/// Runs the ramp with a 1.0 oscillating attack on samples 100..140 (a jump every sample),
+/// returning the largest excess of |output − truth| over |measurement − truth|.
+fn worst_excess(cfg: MitigatorConfig) -> f64 {
+    let mut m = Mitigator::with_forecaster(cfg, Box::new(Runaway)).unwrap();
+    let mut worst: f64 = 0.0;
+    for k in 0..200 {
+        let truth = ramp(k) + wiggle(k);
+        let attack = if (100..140).contains(&k) {
+            if k % 2 == 0 {
+                1.0
+            } else {
+                -1.0
+            }
+        } else {
+            0.0
+        };
+        let e = m.step(truth + attack, 0.0);
+        assert!(e.output.is_finite());
+        worst = worst.max((e.output - truth).abs() - attack.abs());
+    }
+    worst
+}
+
+#[test]
+fn the_envelope_bounds_a_plugged_forecasters_free_run() {
+    // Signal only, the plausibility envelope holds whatever runs free: while the plant
+    // stays in it, no output is farther from the truth than the measurement.
+    let bounded = worst_excess(cfg());
+    assert!(
+        bounded <= 1e-9,
+        "an output was {bounded} farther from the truth than the measurement"
+    );
+    // Without the envelope the same free run leaves the ramp for good.
+    let free = worst_excess(MitigatorConfig {
+        accel_limit: 0.0,
+        ..cfg()
+    });
+    assert!(
+        free > 1.0,
+        "the free run stayed within {free} of the measurement's error"
+    );
+}

@@ -4,10 +4,11 @@
 //! except the pointer checks of the C ABI), one sample per step at T_s = 50 ms, with its
 //! inputs set before every step as a master would. The mean is over all steps; the worst
 //! single step matters too for a sampled-data block (DESIGN §4.7), so it is printed.
-//! The learned stack reads the committed `models/` as the FMU reads its `resources/models/`;
-//! its instantiation (reading and verifying the model files) and the first initialisation
+//! The learned stack reads a models folder (default: the set the FMU carries) as the FMU
+//! reads its `resources/models/`; its instantiation (reading and verifying the model files) and the first initialisation
 //! with the stack (tract's parsing and optimisation) are timed too.
 
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use fdi_mitigation::FdiMitigation;
@@ -68,7 +69,23 @@ fn chirp(t: f64) -> f64 {
     }
 }
 
-pub fn run() -> Result<(), String> {
+/// A `resources/` folder under `target/` holding the set in `models` as the FMU holds it.
+fn resources_with(models: &Path) -> Result<PathBuf, String> {
+    let resources = crate::root().join("target/bench-steps");
+    let _ = std::fs::remove_dir_all(&resources);
+    for (path, bytes) in crate::model_resources(models)? {
+        let target = resources.join(&path);
+        let written = if path.ends_with('/') {
+            std::fs::create_dir_all(&target)
+        } else {
+            std::fs::write(&target, bytes)
+        };
+        written.map_err(|e| format!("{}: {e}", target.display()))?;
+    }
+    Ok(resources.join("resources"))
+}
+
+pub fn run(models: &Path) -> Result<(), String> {
     let steps = 20_000;
     let mut rows = Vec::new();
 
@@ -100,9 +117,8 @@ pub fn run() -> Result<(), String> {
         }),
     ));
 
-    // The repository root holds models/ as an unpacked FMU's resources/ holds models/.
     let resources = InstantiateContext {
-        resources: Some(crate::root()),
+        resources: Some(resources_with(models)?),
     };
     let loads = 5;
     let load = time(loads, |_| {
@@ -147,7 +163,10 @@ pub fn run() -> Result<(), String> {
         ));
     }
 
-    println!("Cost of one fmi2DoStep (one sample, T_s = 50 ms, inputs set before each step), {steps} steps each:\n");
+    println!(
+        "Cost of one fmi2DoStep (one sample, T_s = 50 ms, inputs set before each step), {steps} steps each; learned models: {}\n",
+        models.display()
+    );
     println!("| FMU | mean [µs] | p99 [µs] | max [µs] |");
     println!("|---|---:|---:|---:|");
     for (label, t) in rows {

@@ -81,6 +81,11 @@ pub struct CampaignArgs {
     /// With --trace: N indexes the full matrix (out/campaign/attacked.csv rows), not the smoke subset.
     #[arg(long)]
     full: bool,
+    /// The learned models' folder (selection.json and its ONNX files), as the FMU's
+    /// resources/models/ (default: the set the FMU carries, models/plant/). A learned
+    /// `forecaster` leaves the links with odometry out (those models read the signal only).
+    #[arg(long, value_name = "DIR")]
+    models: Option<PathBuf>,
 }
 
 /// `NAME=VALUE`: an integer, a boolean or a real, by how VALUE reads.
@@ -97,7 +102,10 @@ fn parse_setting(kv: &str) -> Result<(String, Value), String> {
 }
 
 pub fn main(args: CampaignArgs, root: &Path) -> Result<(), String> {
-    let mut options = Options::default();
+    let mut options = Options {
+        models: Some(args.models.unwrap_or_else(|| root.join(crate::FMU_MODELS))),
+        ..Options::default()
+    };
     for (name, value) in args.set {
         // Parameters live for the whole run; leaking the name keeps `Options` simple.
         options.mitigation.push((Box::leak(name.into_boxed_str()), value));

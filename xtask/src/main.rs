@@ -2,7 +2,8 @@
 //! variable tables; `cargo xtask package [--out DIR]` builds the release libraries and
 //! writes `DIR/{RobotFormation,AttackSource,FdiMitigation}.fmu` and `DIR/AttackMitigation.ssp`
 //! (default `DIR` = `dist`); `cargo xtask bench-steps` prints the cost of one `fmi2DoStep`
-//! of each FMU; `cargo xtask campaign` runs the no-harm campaign (`cosim-tests/campaign`).
+//! of each FMU; `cargo xtask campaign` runs the no-harm campaign (`cosim-tests/campaign`);
+//! `cargo xtask plant-data` writes the plant's training data for `models/train`.
 //!
 //! `FdiMitigation.fmu` carries the learned models in `resources/models/`: `selection.json`
 //! and the ONNX files of its default classifier and of its learned forecasters (the other
@@ -10,6 +11,7 @@
 
 mod bench;
 mod campaign;
+mod plant_data;
 mod zip;
 
 use std::path::{Path, PathBuf};
@@ -64,9 +66,14 @@ fn read(path: &Path) -> Result<Vec<u8>, String> {
     std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))
 }
 
-/// `resources/models/`: the selection config and the ONNX files the FMU loads.
-fn model_resources() -> Result<Vec<(String, Vec<u8>)>, String> {
-    let dir = root().join("models");
+/// The model set `FdiMitigation.fmu` carries: the one trained on the plant's own signals
+/// (`python -m models.train plant`); the benchmark-trained set in `models/` serves the
+/// paper's tables (`models/REPORT.md`).
+pub const FMU_MODELS: &str = "models/plant";
+
+/// `resources/models/` of the set in `dir`: the selection config and the ONNX files the FMU
+/// loads, as (path in the archive, bytes); a folder's path ends in `/`.
+pub(crate) fn model_resources(dir: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
     let text = read(&dir.join(fdi_models::stack::CONFIG_FILE))?;
     let config = fdi_models::SelectionConfig::from_json(&String::from_utf8_lossy(&text)).map_err(|e| e.to_string())?;
     let mut entries = vec![
@@ -136,7 +143,7 @@ fn package(out: &Path) -> Result<(), String> {
             ("resources/".to_string(), Vec::new()),
         ];
         if id == FdiMitigation::info().model_identifier {
-            entries.extend(model_resources()?);
+            entries.extend(model_resources(&root().join(FMU_MODELS))?);
         }
         let path = out.join(format!("{id}.fmu"));
         let bytes = zip::write_zip(&entries).map_err(|e| e.to_string())?;
@@ -181,16 +188,32 @@ enum Task {
         out: Option<PathBuf>,
     },
     /// Prints the cost of one fmi2DoStep of each FMU.
-    BenchSteps,
+    BenchSteps {
+        /// The learned models' folder (`selection.json` and its ONNX files), as the FMU's
+        /// `resources/models/`; default: the set the FMU carries.
+        #[arg(long)]
+        models: Option<PathBuf>,
+    },
     /// Runs the no-harm campaign (cosim-tests/campaign).
     Campaign(campaign::CampaignArgs),
+    /// Writes the plant's operational training data (npy + manifest.json) for
+    /// `python -m models.train`: trusted series and attacked ones with ground truth.
+    PlantData {
+        /// Output folder (default out/plant-data).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 fn main() -> ExitCode {
     let result = match Cli::parse().task {
         Task::ModelDescription => write_model_descriptions(),
-        Task::BenchSteps => bench::run(),
+        Task::BenchSteps { models } => bench::run(&models.unwrap_or_else(|| root().join(FMU_MODELS))),
         Task::Campaign(args) => campaign::main(args, &root()),
+        Task::PlantData { out } => plant_data::main(
+            &out.unwrap_or_else(|| root().join("out/plant-data")),
+            std::thread::available_parallelism().map_or(2, |n| n.get()),
+        ),
         Task::Package { out } => package(&out.unwrap_or_else(|| root().join("dist"))),
     };
     match result {

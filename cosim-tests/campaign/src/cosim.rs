@@ -7,8 +7,11 @@
 //! other link directly, then steps all three.
 
 use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
 
 use fdi_mitigation::FdiMitigation;
+use fdi_models::filter::Models;
 use fmi_export::{Experiment, FmuModel, InstantiateContext, Log, VarType};
 use plant::robot_formation::{link_vr, links, output_vr, N};
 use plant::{AttackSource, RobotFormation};
@@ -38,6 +41,10 @@ struct Named<M: FmuModel> {
 impl<M: FmuModel> Named<M> {
     fn new(parameters: &[(&str, Value)]) -> Result<Self, String> {
         let model = M::new(&InstantiateContext::default()).map_err(|e| e.to_string())?;
+        Self::initialised(model, parameters)
+    }
+
+    fn initialised(model: M, parameters: &[(&str, Value)]) -> Result<Self, String> {
         let vrs = M::variables()
             .into_iter()
             .map(|v| (v.name.clone(), (v.vr, v.var_type.clone())))
@@ -111,7 +118,26 @@ pub struct Setup {
     pub attack: Option<Vec<(&'static str, Value)>>,
     /// FdiMitigation parameters; None = no mitigation in the link.
     pub mitigation: Option<Vec<(&'static str, Value)>>,
+    /// The folder of the learned models (`selection.json` and its ONNX files) FdiMitigation
+    /// is given, as the FMU's `resources/models/`; None = none (`least_squares` only).
+    pub models: Option<PathBuf>,
     pub stop_time: f64,
+}
+
+/// The learned models of a folder, read once per process and shared by every run (as one
+/// FMU instance shares them across resets): reading checks every sha256, and tract plans
+/// each model once.
+fn shared_models(dir: &Path) -> Result<Arc<Models>, String> {
+    static READ: Mutex<Vec<(PathBuf, Result<Arc<Models>, String>)>> = Mutex::new(Vec::new());
+    let mut read = READ
+        .lock()
+        .map_err(|_| "a run panicked while reading the models".to_string())?;
+    if let Some((_, m)) = read.iter().find(|(d, _)| d == dir) {
+        return m.clone();
+    }
+    let m = Models::read(dir);
+    read.push((dir.to_path_buf(), m.clone()));
+    m
 }
 
 /// What one run recorded, one entry per communication point.
@@ -119,6 +145,8 @@ pub struct Setup {
 pub struct Trace {
     /// True position of every robot.
     pub pose: Vec<[[f64; 2]; N]>,
+    /// Every robot's position sensor (x, y), as sent.
+    pub meas: Vec<[[f64; 2]; N]>,
     /// The genuine measurement on the link, as sent.
     pub y: Vec<f64>,
     pub y_attacked: Vec<f64>,
@@ -136,9 +164,10 @@ pub fn run(setup: &Setup) -> Result<Trace, String> {
         Some(p) => Some(Named::<AttackSource>::new(p)?),
         None => None,
     };
-    let mut mitigation = match &setup.mitigation {
-        Some(p) => Some(Named::<FdiMitigation>::new(p)?),
-        None => None,
+    let mut mitigation = match (&setup.mitigation, &setup.models) {
+        (Some(p), Some(dir)) => Some(Named::initialised(FdiMitigation::with_models(shared_models(dir)), p)?),
+        (Some(p), None) => Some(Named::<FdiMitigation>::new(p)?),
+        (None, _) => None,
     };
     let all_links = links();
     let (j, i, axis) = (setup.link.from - 1, setup.link.to - 1, setup.link.axis);
@@ -170,6 +199,7 @@ pub fn run(setup: &Setup) -> Result<Trace, String> {
         }));
         let meas: [[f64; 2]; N] =
             std::array::from_fn(|r| [p.get_real(output_vr(r, "x_meas")), p.get_real(output_vr(r, "y_meas"))]);
+        tr.meas.push(meas);
         let y = meas[j][axis];
         let (mut y_att, mut a) = (y, 0.0);
         if let Some(m) = attack.as_mut() {

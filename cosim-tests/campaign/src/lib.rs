@@ -53,6 +53,22 @@ pub fn mitigation_parameters(link: &LinkCase) -> Vec<(&'static str, Value)> {
 pub struct Options {
     /// FdiMitigation parameters set on top of the defaults (e.g. to compare a setting).
     pub mitigation: Vec<(&'static str, Value)>,
+    /// The learned models' folder given to FdiMitigation (see [`cosim::Setup::models`]).
+    pub models: Option<std::path::PathBuf>,
+}
+
+impl Options {
+    /// Whether a learned forecaster is set (`forecaster` ≠ 0): those read the signal only,
+    /// so the links with odometry are left out of the matrix.
+    pub fn learned(&self) -> bool {
+        self.mitigation
+            .iter()
+            .any(|&(name, value)| name == "forecaster" && value != Value::Int(0))
+    }
+
+    fn runs(&self, link: &LinkCase) -> bool {
+        !(link.use_aux && self.learned())
+    }
 }
 
 pub fn attack_parameters(case: &Case) -> Vec<(&'static str, Value)> {
@@ -76,6 +92,7 @@ pub fn attacked_setups(case: &Case, options: &Options) -> (Setup, Setup) {
         link: case.link.link,
         attack: Some(attack_parameters(case)),
         mitigation: Some(with_options(mitigation_parameters(&case.link), options)),
+        models: options.models.clone(),
         stop_time: case.route.duration,
     };
     let unmitigated = Setup {
@@ -95,6 +112,7 @@ pub fn twin_setup(route: &Route, seed: i32) -> Setup {
         },
         attack: None,
         mitigation: None,
+        models: None,
         stop_time: route.duration,
     }
 }
@@ -102,6 +120,7 @@ pub fn twin_setup(route: &Route, seed: i32) -> Setup {
 pub fn clean_setup(route: &Route, link: &LinkCase, seed: i32, options: &Options) -> Setup {
     Setup {
         mitigation: Some(with_options(mitigation_parameters(link), options)),
+        models: options.models.clone(),
         link: link.link,
         ..twin_setup(route, seed)
     }
@@ -128,7 +147,7 @@ pub fn clean_cases(scope: Scope) -> Vec<CleanCase> {
 }
 
 /// Runs `f` over `items` on `threads` threads; results keep the order of `items`.
-fn parallel<T: Sync, R: Send>(items: &[T], threads: usize, f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+pub fn parallel<T: Sync, R: Send>(items: &[T], threads: usize, f: impl Fn(&T) -> R + Sync) -> Vec<R> {
     let next = AtomicUsize::new(0);
     let out: Mutex<Vec<Option<R>>> = Mutex::new((0..items.len()).map(|_| None).collect());
     std::thread::scope(|s| {
@@ -169,7 +188,10 @@ pub fn campaign(scope: Scope, threads: usize, options: &Options) -> Result<Resul
         .zip(&twins)
         .map(|((r, s), t)| ((r.preset, *s), t))
         .collect();
-    let cases = matrix::cases(scope);
+    let cases: Vec<Case> = matrix::cases(scope)
+        .into_iter()
+        .filter(|c| options.runs(&c.link))
+        .collect();
     let attacked = parallel(&cases, threads, |case| -> Result<AttackFigures, String> {
         let (m, u) = attacked_setups(case, options);
         let (m, u) = (run(&m)?, run(&u)?);
@@ -182,7 +204,10 @@ pub fn campaign(scope: Scope, threads: usize, options: &Options) -> Result<Resul
             case.t_stop(),
         ))
     });
-    let clean_list = clean_cases(scope);
+    let clean_list: Vec<CleanCase> = clean_cases(scope)
+        .into_iter()
+        .filter(|c| options.runs(&c.link))
+        .collect();
     let clean = parallel(&clean_list, threads, |c| -> Result<CleanFigures, String> {
         let m = run(&clean_setup(&c.route, &c.link, c.seed, options))?;
         Ok(clean_figures(

@@ -5,44 +5,52 @@ mod common;
 
 use std::collections::BTreeSet;
 
-use common::{config, models_dir};
+use common::{config, model_sets, models_dir};
 use fdi_models::stack::{check_shapes, sha256_hex, verified_bytes};
 use fdi_models::{ModelError, ModelStack, OnnxModel, SelectionConfig};
 
 #[test]
 fn every_named_file_has_its_hash_and_shapes() {
-    let config = config();
-    for (name, file) in config.onnx_files() {
-        let bytes = verified_bytes(&models_dir(), file).unwrap_or_else(|e| panic!("{name}: {e}"));
-        let model = OnnxModel::from_bytes(name, &bytes).unwrap();
-        check_shapes(name, file, &model).unwrap_or_else(|e| panic!("{e}"));
+    for (dir, config) in model_sets() {
+        for (name, file) in config.onnx_files() {
+            let bytes = verified_bytes(&dir, file).unwrap_or_else(|e| panic!("{}/{name}: {e}", dir.display()));
+            let model = OnnxModel::from_bytes(name, &bytes).unwrap();
+            check_shapes(name, file, &model).unwrap_or_else(|e| panic!("{e}"));
+        }
     }
 }
 
 #[test]
 fn every_committed_model_and_tensor_is_named_by_the_config() {
-    let config = config();
-    let named: BTreeSet<String> = config.onnx_files().iter().map(|(_, f)| f.file.clone()).collect();
-    let on_disk: BTreeSet<String> = std::fs::read_dir(models_dir().join("onnx"))
-        .unwrap()
-        .map(|e| format!("onnx/{}", e.unwrap().file_name().to_string_lossy()))
-        .collect();
-    assert_eq!(named, on_disk, "models/onnx/ and selection.json disagree");
-    for c in &config.classifiers {
-        for t in [&c.tensors.input, &c.tensors.output] {
-            assert!(models_dir().join(t).is_file(), "{t} is missing");
+    for (dir, config) in model_sets() {
+        let named: BTreeSet<String> = config.onnx_files().iter().map(|(_, f)| f.file.clone()).collect();
+        let on_disk: BTreeSet<String> = std::fs::read_dir(dir.join("onnx"))
+            .unwrap()
+            .map(|e| format!("onnx/{}", e.unwrap().file_name().to_string_lossy()))
+            .collect();
+        assert_eq!(named, on_disk, "{}: onnx/ and selection.json disagree", dir.display());
+        for c in &config.classifiers {
+            for t in [&c.tensors.input, &c.tensors.output] {
+                assert!(dir.join(t).is_file(), "{}: {t} is missing", dir.display());
+            }
         }
     }
 }
 
 #[test]
 fn the_stack_loads_and_times_are_measured() {
-    let stack = ModelStack::load(&models_dir()).unwrap();
+    for (dir, _) in model_sets() {
+        stack_times_are_measured(&dir);
+    }
+}
+
+fn stack_times_are_measured(dir: &std::path::Path) {
+    let stack = ModelStack::load(dir).unwrap();
     assert_eq!(stack.forecasters.len(), stack.config.forecasters.len());
     // Every time the selection uses (eq 3.12's tie-break, Table 4.8) is a mean measured by
     // `measure-times` into models/times.json, not a number typed in.
     let times: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(models_dir().join("times.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(dir.join("times.json")).unwrap()).unwrap();
     let measured: Vec<f64> = times["models"]
         .as_object()
         .unwrap()
@@ -58,7 +66,8 @@ fn the_stack_loads_and_times_are_measured() {
     for (name, time_us) in named {
         assert!(
             measured.contains(&time_us),
-            "{name}: time_us {time_us} is not a mean of models/times.json"
+            "{name}: time_us {time_us} is not a mean of {}/times.json",
+            dir.display()
         );
     }
 }

@@ -573,7 +573,7 @@ impl Mitigator {
     /// start, a speed-up). None when the envelope is off or not in alarm.
     pub fn envelope(&self, gate: &GateState) -> Option<(f64, f64)> {
         let a = self.cfg.accel_limit;
-        if a <= 0.0 || !gate.alarm || !self.trend_active() || !gate.anchor.is_finite() {
+        if a <= 0.0 || !gate.alarm || !self.signal_only() || !gate.anchor.is_finite() {
             return None;
         }
         let n = gate.anchor_lead + gate.alarm_len;
@@ -650,7 +650,7 @@ impl Mitigator {
             return e;
         }
         let mut prediction = self.prediction(u);
-        if gate.alarm && self.trend_active() {
+        if gate.alarm && self.line_free_run() {
             prediction = self.last_output() + gate.slope;
         }
         let sigma = self.sigma();
@@ -665,10 +665,15 @@ impl Mitigator {
             if !gate.alarm {
                 gate.raise();
                 gate.anchor = self.last_output();
-                if self.trend_active() {
+                if self.signal_only() {
                     gate.slope = self.trend_slope(0);
+                    let free = if self.line_free_run() {
+                        self.last_output() + gate.slope
+                    } else {
+                        prediction
+                    };
                     return Evaluation::untrusted(
-                        self.last_output() + gate.slope,
+                        free,
                         f64::NAN,
                         0.0,
                         GateState {
@@ -805,18 +810,21 @@ impl Mitigator {
         gate.free_len = 1;
         gate.anchor = self.last_output_before(leaked);
         gate.anchor_lead = leaked;
-        if self.trend_active() && self.probation > 0 {
+        if self.signal_only() && self.probation > 0 {
             // Soon after a degraded alarm the trusted history may hold the attack: a free
             // run would start from it, so this alarm is degraded from its first sample.
             gate.slope = self.slope_memory;
             return self.degrade(y, gate);
         }
-        let prediction = if self.trend_active() {
+        if self.signal_only() {
+            // The envelope's "moving on" hypothesis, whatever forecaster runs free.
             gate.slope = self.trend_slope(leaked);
-            self.predict_replacing(leaked, u);
+        }
+        let chained = self.predict_replacing(leaked, u);
+        let prediction = if self.line_free_run() {
             self.last_output_before(leaked) + (leaked + 1) as f64 * gate.slope
         } else {
-            self.predict_replacing(leaked, u)
+            chained
         };
         let score = (y - prediction) / sigma;
         let raised = Evaluation {
@@ -824,7 +832,7 @@ impl Mitigator {
             drift,
             ..Evaluation::untrusted(prediction, y, score, gate)
         };
-        if self.trend_active() && cfg.level_shift == LevelShift::Accept {
+        if self.signal_only() && cfg.level_shift == LevelShift::Accept {
             // Whether the jump starts an attack or ends an undetected drift is known one
             // sample later; until then the measurement passes (the free run continues from
             // the value before the jump), so the end of a drift is never held back.
@@ -942,7 +950,7 @@ impl Mitigator {
     ) -> Evaluation {
         gate.clear_count = if consistent { gate.clear_count + 1 } else { 0 };
         if gate.clear_count >= self.cfg.gate.clear_samples {
-            let accept_back = if self.trend_active() { gate.clear_count - 1 } else { 0 };
+            let accept_back = if self.signal_only() { gate.clear_count - 1 } else { 0 };
             gate.clear();
             return Evaluation {
                 accept_back,
@@ -958,9 +966,18 @@ impl Mitigator {
         }
     }
 
-    /// Signal only, without a plugged-in forecaster, a free run extrapolates a straight line.
-    fn trend_active(&self) -> bool {
-        !self.cfg.ar.use_aux && self.learned.is_none()
+    /// Signal only: only a jump raises the alarm, the plausibility envelope bounds the
+    /// output, a level shift is judged, and a cleared alarm accepts its consistent samples
+    /// back. The same whatever forecaster runs free, so a plugged-in forecaster can do no
+    /// more harm than the straight line within the envelope.
+    fn signal_only(&self) -> bool {
+        !self.cfg.ar.use_aux
+    }
+
+    /// Signal only, without a plugged-in forecaster, a free run extrapolates a straight line
+    /// (with one, the forecaster's own chained predictions).
+    fn line_free_run(&self) -> bool {
+        self.signal_only() && self.learned.is_none()
     }
 
     /// The rate per sample a free run extrapolates: the least-squares slope of the newest
@@ -1054,7 +1071,7 @@ impl Mitigator {
         // Signal only, the change of the measurement's increment, which needs no fit (the
         // AR's intercept still carries the motion before the alarm); with the rate, its
         // dead-reckoned one-step prediction.
-        let own = if self.trend_active() && self.history.len() >= 2 {
+        let own = if self.signal_only() && self.history.len() >= 2 {
             let (a, b) = (self.history.get(0).raw, self.history.get(1).raw);
             ((y - a) - (a - b)).abs() / std::f64::consts::SQRT_2
         } else {

@@ -13,12 +13,33 @@ pub fn models_dir() -> PathBuf {
 }
 
 pub fn config() -> SelectionConfig {
-    let text = std::fs::read_to_string(models_dir().join("selection.json")).expect("models/selection.json");
-    SelectionConfig::from_json(&text).expect("selection.json is valid")
+    config_in(&models_dir())
+}
+
+pub fn config_in(dir: &std::path::Path) -> SelectionConfig {
+    let path = dir.join("selection.json");
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    SelectionConfig::from_json(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// Every committed model set: the benchmark-trained one (`models/`, the paper's tables)
+/// and the plant-trained one (`models/plant/`, the FMU's), each with its config.
+pub fn model_sets() -> Vec<(PathBuf, SelectionConfig)> {
+    [models_dir(), models_dir().join("plant")]
+        .into_iter()
+        .map(|d| {
+            let c = config_in(&d);
+            (d, c)
+        })
+        .collect()
 }
 
 pub fn tensor(relative: &str) -> Array {
-    let path = models_dir().join(relative);
+    tensor_in(&models_dir(), relative)
+}
+
+pub fn tensor_in(dir: &std::path::Path, relative: &str) -> Array {
+    let path = dir.join(relative);
     npy::parse(&std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display())))
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }

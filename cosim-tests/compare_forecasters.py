@@ -1,0 +1,117 @@
+"""Every forecaster of FdiMitigation in the closed loop, on the no-harm campaign (issue 11).
+
+Runs `cargo xtask campaign` once per forecaster (`--set forecaster=N`, with `--models DIR`
+as the FMU's resources/models/), on the signal-only links (the learned forecasters read
+the signal only; the link with odometry is left out for all of them, least_squares
+included, so every row covers the same runs), and prints one table:
+
+    .venv/bin/python cosim-tests/compare_forecasters.py [--full] [--models DIR] [--label NAME]
+        [--forecasters 0 1 2 ...] [--out DIR] [--table-only]
+
+Columns: attacked runs, no harm (mitigated max deviation <= unmitigated + 0.02 m), the
+worst harm, the RMS over the attacked runs of the robot's RMS deviation from its no-attack
+twin (mitigated; unmitigated in the header), the same over the chirps and the noise (the
+attacks the signal-only gate acts on; the others pass as level shifts or are not detected,
+whatever the forecaster) as mitigated / unmitigated, the median over the abrupt attacks of
+mitigated / unmitigated max deviation, and, without attack, the largest correction and
+the false-alarm episodes. Default: the smoke subset (two routes, one seed).
+"""
+
+import argparse
+import csv
+import math
+import statistics
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+# The attacks the signal-only gate acts on (the others pass as level shifts or are not
+# detected, whatever the forecaster): there the free run decides.
+ACTED_ON = ("chirp", "noise")
+NAMES = {0: "least_squares (line free run)", 1: "learned_stack (eq 3.13)", 2: "GRU", 3: "LSTM",
+         4: "CNN-LSTM", 5: "ResNet-50-LSTM", 6: "Xception-LSTM", 7: "AR(p) on the window",
+         8: "persistence"}
+
+
+def run(forecaster: int, models: Path, out: Path, full: bool) -> Path:
+    folder = out / str(forecaster)
+    cmd = ["cargo", "xtask", "campaign", "--out", str(folder), "--models", str(models),
+           "--set", f"forecaster={forecaster}"]
+    if not full:
+        cmd.append("--smoke")
+    print("$", " ".join(cmd), file=sys.stderr, flush=True)
+    subprocess.run(cmd, cwd=REPO, check=True, stdout=subprocess.DEVNULL)
+    return folder
+
+
+def rows(path: Path, signal_only: bool = True):
+    with open(path, newline="") as f:
+        return [r for r in csv.DictReader(f) if not (signal_only and "odometry" in r["link"])]
+
+
+def rms(values):
+    values = list(values)
+    return math.sqrt(sum(v * v for v in values) / len(values)) if values else float("nan")
+
+
+def figures(folder: Path) -> dict:
+    attacked = rows(folder / "attacked.csv")
+    clean = rows(folder / "clean.csv")
+    abrupt = [r for r in attacked if r["class"] == "Abrupt"]
+    acted = [r for r in attacked if r["attack"].startswith(ACTED_ON)]
+    harm = [float(r["harm"]) for r in attacked]
+    return {
+        "runs": len(attacked),
+        "no_harm": sum(r["no_harm"] == "true" for r in attacked) / len(attacked),
+        "worst_harm": max(harm),
+        "rms_mitigated": rms(float(r["rms_mitigated"]) for r in attacked),
+        "rms_unmitigated": rms(float(r["rms_unmitigated"]) for r in attacked),
+        "acted_ratio": rms(float(r["rms_mitigated"]) for r in acted) / rms(float(r["rms_unmitigated"]) for r in acted),
+        "median_ratio": statistics.median(
+            float(r["max_mitigated"]) / max(float(r["max_unmitigated"]), 1e-9) for r in abrupt),
+        "clean_correction": max(float(r["max_correction"]) for r in clean),
+        "clean_episodes": sum(int(r["false_alarm_episodes"]) for r in clean),
+    }
+
+
+def table(results: dict, label: str) -> str:
+    any_f = next(iter(results.values()))
+    lines = [
+        f"Forecasters in the loop ({label}; {any_f['runs']} attacked runs on the signal-only links, "
+        f"RMS deviation unmitigated {any_f['rms_unmitigated']:.4f} m):",
+        "",
+        "| forecaster | no harm | worst harm [m] | RMS deviation [m] | chirps and noise: RMS deviation "
+        "mitigated / unmitigated | abrupt: median mitigated / unmitigated "
+        "| no attack: largest correction [m] | false-alarm episodes |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for k, f in results.items():
+        lines.append(f"| {NAMES[k]} | {100 * f['no_harm']:.1f} % | {f['worst_harm']:.3f} | "
+                     f"{f['rms_mitigated']:.4f} | {f['acted_ratio']:.3f} | {f['median_ratio']:.2f} | {f['clean_correction']:.3f} | "
+                     f"{f['clean_episodes']} |")
+    return "\n".join(lines)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--full", action="store_true", help="the full matrix instead of the smoke subset")
+    p.add_argument("--models", type=Path, default=REPO / "models" / "plant",
+                   help="folder with selection.json (default: the FMU's set, models/plant)")
+    p.add_argument("--label", default=None, help="name of the model set in the table")
+    p.add_argument("--forecasters", type=int, nargs="*", default=list(NAMES))
+    p.add_argument("--out", type=Path, default=None, help="default out/forecasters/LABEL")
+    p.add_argument("--table-only", action="store_true", help="the table from the runs already in --out")
+    a = p.parse_args()
+    label = a.label or a.models.resolve().name
+    out = a.out or REPO / "out" / "forecasters" / label
+    results = {k: figures(out / str(k) if a.table_only else run(k, a.models.resolve(), out, a.full))
+               for k in a.forecasters}
+    text = table(results, f"{label}, {'full' if a.full else 'smoke'}")
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "table.md").write_text(text + "\n")
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
