@@ -43,20 +43,53 @@ struct Timing {
     max_us: f64,
 }
 
-/// Times `steps` calls of `step(k)`.
-fn time(steps: usize, mut step: impl FnMut(usize)) -> Timing {
-    let mut ns: Vec<u128> = Vec::with_capacity(steps);
-    for k in 0..steps {
-        let t0 = Instant::now();
-        step(k);
-        ns.push(t0.elapsed().as_nanos());
+/// The duration of each of `steps` calls of `step(k)`, in ns.
+fn durations(steps: usize, mut step: impl FnMut(usize)) -> Vec<u128> {
+    (0..steps)
+        .map(|k| {
+            let t0 = Instant::now();
+            step(k);
+            t0.elapsed().as_nanos()
+        })
+        .collect()
+}
+
+impl Timing {
+    fn of(ns: &[u128]) -> Timing {
+        let mut sorted = ns.to_vec();
+        sorted.sort_unstable();
+        let n = sorted.len();
+        Timing {
+            mean_us: sorted.iter().sum::<u128>() as f64 / n as f64 / 1e3,
+            p99_us: sorted[n * 99 / 100] as f64 / 1e3,
+            max_us: sorted[n - 1] as f64 / 1e3,
+        }
     }
-    let mean = ns.iter().sum::<u128>() as f64 / steps as f64 / 1e3;
-    ns.sort_unstable();
-    Timing {
-        mean_us: mean,
-        p99_us: ns[steps * 99 / 100] as f64 / 1e3,
-        max_us: *ns.last().unwrap() as f64 / 1e3,
+}
+
+/// Times `steps` calls of `step(k)`.
+fn time(steps: usize, step: impl FnMut(usize)) -> Timing {
+    Timing::of(&durations(steps, step))
+}
+
+/// What a step of the learned stack does besides one forecast: Stage I classifies (on its
+/// frame grid), the alarm rises (the leaked samples are re-predicted), or neither.
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Debug)]
+enum StepKind {
+    Plain,
+    Classifies,
+    AlarmRises,
+    ClassifiesAndAlarmRises,
+}
+
+impl StepKind {
+    fn label(self) -> &'static str {
+        match self {
+            StepKind::Plain => "one forecast (trusted or in alarm)",
+            StepKind::Classifies => "Stage I image + classifier, and a forecast",
+            StepKind::AlarmRises => "the alarm rises (leaked samples re-predicted)",
+            StepKind::ClassifiesAndAlarmRises => "both",
+        }
     }
 }
 
@@ -136,6 +169,7 @@ pub fn run(models: &Path) -> Result<(), String> {
             t0.elapsed().as_secs_f64() * 1e3
         })
         .collect();
+    let mut breakdown: Option<(Vec<u128>, Vec<StepKind>)> = None;
     for (label, use_aux, stack) in [
         ("FdiMitigation, signal only (AR)", false, false),
         ("FdiMitigation, with aux_rate (ARX + drift test)", true, false),
@@ -150,17 +184,40 @@ pub fn run(models: &Path) -> Result<(), String> {
         m.enter_initialization_mode();
         m.exit_initialization_mode().unwrap();
         let (ym, aux) = (vr::<FdiMitigation>("y_measured"), vr::<FdiMitigation>("aux_rate"));
+        let alarm = vr::<FdiMitigation>("alarm");
+        let mut alarms = Vec::with_capacity(steps);
         // A robot at 0.48 m/s with the paper's chirp repeating every 15 s: nominal and alarm steps.
-        rows.push((
-            label,
-            time(steps, |k| {
-                let t = k as f64 * TS;
-                let noise = 0.02 * ((k as f64 * 12.9898).sin() * 43758.5453).fract();
-                m.set_real(&[ym, aux], &[40.0 - 0.48 * t + noise + chirp(t), -0.48])
-                    .unwrap();
-                m.do_step(t, TS).unwrap();
-            }),
-        ));
+        let ns = durations(steps, |k| {
+            let t = k as f64 * TS;
+            let noise = 0.02 * ((k as f64 * 12.9898).sin() * 43758.5453).fract();
+            m.set_real(&[ym, aux], &[40.0 - 0.48 * t + noise + chirp(t), -0.48])
+                .unwrap();
+            m.do_step(t, TS).unwrap();
+            let mut a = [false];
+            m.get_boolean(&[alarm], &mut a).unwrap();
+            alarms.push(a[0]);
+        });
+        rows.push((label, Timing::of(&ns)));
+        if stack {
+            // Stage I's grid: a frame completes every M − L samples once M exist, an image
+            // once c' frames do (the paper's frames; the committed classifiers use them).
+            let grid = fdi_pipeline::stage1::Stage1Config::paper();
+            let (m_len, hop, span) = (grid.frame_len, grid.hop(), grid.image_span());
+            let kinds: Vec<StepKind> = (0..steps)
+                .map(|k| {
+                    let samples = k + 1;
+                    let classifies = samples >= span && (samples - m_len) % hop == 0;
+                    let rises = alarms[k] && (k == 0 || !alarms[k - 1]);
+                    match (classifies, rises) {
+                        (false, false) => StepKind::Plain,
+                        (true, false) => StepKind::Classifies,
+                        (false, true) => StepKind::AlarmRises,
+                        (true, true) => StepKind::ClassifiesAndAlarmRises,
+                    }
+                })
+                .collect();
+            breakdown = Some((ns, kinds));
+        }
     }
 
     println!(
@@ -171,6 +228,39 @@ pub fn run(models: &Path) -> Result<(), String> {
     println!("|---|---:|---:|---:|");
     for (label, t) in rows {
         println!("| {label} | {:.2} | {:.2} | {:.2} |", t.mean_us, t.p99_us, t.max_us);
+    }
+    if let Some((ns, kinds)) = breakdown {
+        println!("\nThe learned stack's steps by what they do (Stage I's frame grid; the alarm output):\n");
+        println!("| step | steps | mean [µs] | p99 [µs] | max [µs] |");
+        println!("|---|---:|---:|---:|---:|");
+        let mut present: Vec<StepKind> = kinds.clone();
+        present.sort_unstable();
+        present.dedup();
+        for kind in present {
+            let of_kind: Vec<u128> = ns
+                .iter()
+                .zip(&kinds)
+                .filter(|(_, k)| **k == kind)
+                .map(|(t, _)| *t)
+                .collect();
+            let t = Timing::of(&of_kind);
+            println!(
+                "| {} | {} | {:.2} | {:.2} | {:.2} |",
+                kind.label(),
+                of_kind.len(),
+                t.mean_us,
+                t.p99_us,
+                t.max_us
+            );
+        }
+        let mut order: Vec<usize> = (0..ns.len()).collect();
+        order.sort_unstable_by(|&a, &b| ns[b].cmp(&ns[a]));
+        let worst: Vec<String> = order
+            .iter()
+            .take(5)
+            .map(|&k| format!("step {k}: {:.0} µs, {}", ns[k] as f64 / 1e3, kinds[k].label()))
+            .collect();
+        println!("\nThe five worst steps: {}", worst.join("; "));
     }
     println!(
         "\nfmi2Instantiate of FdiMitigation (model files read, sha256 checked), {loads} times: mean {:.1} ms, max {:.1} ms",

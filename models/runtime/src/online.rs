@@ -3,6 +3,7 @@
 //! confidence into the base model to use (or the mean of the fallback models), and that
 //! model forecasts the next sample from the newest `k` trusted samples.
 
+use std::collections::VecDeque;
 use std::sync::Arc;
 
 use fdi_pipeline::estimator::{ConfigError, ForecastChoice, History, WindowForecaster};
@@ -42,6 +43,13 @@ pub struct StackForecaster {
     classified: Option<(usize, f64)>,
     /// One base model used whatever Stage I says (index into `stack.forecasters`).
     fixed: Option<usize>,
+    /// The values Stage I was last given, oldest first (the newest image span of the
+    /// history at the last classification), and `samples` then: when the history has only
+    /// moved on by one hop since, Stage I is streamed one frame instead of re-imaged.
+    fed: VecDeque<f64>,
+    fed_at: u64,
+    /// Classifications that re-imaged the whole span (the others streamed one frame).
+    reimaged: u64,
 }
 
 impl StackForecaster {
@@ -86,6 +94,9 @@ impl StackForecaster {
             numbers,
             classified: None,
             fixed: None,
+            fed: VecDeque::new(),
+            fed_at: 0,
+            reimaged: 0,
             stack,
         })
     }
@@ -119,14 +130,37 @@ impl StackForecaster {
         (confidence >= tau).then(|| self.assigned[level - 1])
     }
 
-    fn classify(&mut self, history: &History) {
-        let span = self.stage1.config().image_span();
-        self.stage1.reset();
+    /// How many classifications re-imaged the whole image span; the others streamed one
+    /// frame.
+    pub fn reimaged(&self) -> u64 {
+        self.reimaged
+    }
+
+    /// Stage I on the newest image span of the trusted history. When the history has moved
+    /// on by exactly one hop since the last classification and its older samples are the
+    /// ones Stage I was given then (no sample accepted back or replaced in between), only
+    /// the hop's new samples are pushed: one new frame is transformed instead of `c'`, and
+    /// the image is the same, bit for bit (`streamed_stage1_equals_reimaging`). Otherwise
+    /// the stream is reset and given the whole span.
+    fn classify(&mut self, history: &History, samples: u64) {
+        let cfg = self.stage1.config();
+        let (span, hop) = (cfg.image_span(), cfg.hop());
+        let finite = (0..span).all(|age| history.get(age).z.is_finite());
+        let streams = finite
+            && self.fed.len() == span
+            && samples.checked_sub(self.fed_at) == Some(hop as u64)
+            && (hop..span).all(|age| history.get(age).z.to_bits() == self.fed[span - 1 - (age - hop)].to_bits());
+        let pushed = if streams { hop } else { span };
+        if !streams {
+            self.stage1.reset();
+            self.reimaged += 1;
+        }
         self.classified = None;
-        for age in (0..span).rev() {
+        for age in (0..pushed).rev() {
             // Only the last push completes an image; a classifier failure leaves the choice
             // unclassified, so the fallback mean is used.
-            if let Some(input) = self.stage1.push(history.get(age).z) {
+            let z = history.get(age).z;
+            if let Some(input) = self.stage1.push(z) {
                 self.classified = self
                     .stack
                     .classifier
@@ -134,6 +168,11 @@ impl StackForecaster {
                     .ok()
                     .map(|c| predicted_level(&c));
             }
+        }
+        self.fed.clear();
+        if finite {
+            self.fed.extend((0..span).rev().map(|age| history.get(age).z));
+            self.fed_at = samples;
         }
     }
 }
@@ -160,7 +199,7 @@ impl WindowForecaster for StackForecaster {
         let (span, m, hop) = (cfg.image_span() as u64, cfg.frame_len as u64, cfg.hop() as u64);
         // Stage I's frame grid: a frame completes every M − L samples once M exist.
         if samples >= span && (samples - m) % hop == 0 && history.len() as u64 >= span {
-            self.classify(history);
+            self.classify(history, samples);
         }
     }
 
@@ -181,6 +220,8 @@ impl WindowForecaster for StackForecaster {
     }
 
     fn import_state(&mut self, state: &[f64]) -> std::result::Result<(), ConfigError> {
+        // The next classification re-images the whole span.
+        self.fed.clear();
         self.classified = match *state {
             [] => None,
             [level, confidence]

@@ -171,3 +171,54 @@ fn the_online_stack_reproduces_the_reported_stacked_rmse() {
         (rmse - expected).abs() / expected
     );
 }
+
+#[test]
+fn streamed_stage1_equals_reimaging() {
+    // One forecaster observes every sample of tones turning into noise, as in the loop:
+    // between classifications the history moves on by one hop and Stage I streams one
+    // frame. At each classification a fresh forecaster re-images the whole span of the same
+    // history; the two agree bit for bit. A rewritten sample (as when an alarm's samples are
+    // accepted back) makes the streaming one re-image too.
+    let stack = stack();
+    let mut streamed = StackForecaster::new(Arc::clone(&stack)).unwrap();
+    let (span, n) = (streamed.history_needed(), 600);
+    let series: Vec<f64> = tones(n / 2).chain(noise(n / 2)).collect();
+    let mut h = History::with_capacity(200);
+    let (mut classifications, mut levels) = (0, std::collections::BTreeSet::new());
+    for (k, &z) in series.iter().enumerate() {
+        h.push(Sample {
+            z,
+            u: 0.0,
+            measured: true,
+            raw: z,
+        });
+        if k == 400 {
+            h.get_mut(30).z += 0.5;
+        }
+        let samples = k as u64 + 1;
+        let before = streamed.choice();
+        streamed.observe(&h, samples);
+        let mut fresh = StackForecaster::new(Arc::clone(&stack)).unwrap();
+        fresh.observe(&h, samples);
+        if fresh.choice().level > 0 {
+            classifications += 1;
+            levels.insert(fresh.choice().level);
+            let (a, b) = (streamed.choice(), fresh.choice());
+            assert_eq!(
+                (a.level, a.confidence.to_bits()),
+                (b.level, b.confidence.to_bits()),
+                "sample {samples}"
+            );
+        } else {
+            assert_eq!(
+                streamed.choice(),
+                before,
+                "off the grid nothing changes (sample {samples})"
+            );
+        }
+    }
+    assert_eq!(classifications, (n - span) / 6 + 1);
+    assert!(levels.len() >= 2, "the series should reach two levels, got {levels:?}");
+    // The first image, and the one after the rewritten sample.
+    assert_eq!(streamed.reimaged(), 2);
+}
