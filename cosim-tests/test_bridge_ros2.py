@@ -2,7 +2,9 @@
 encapsulation header and the 33-byte attachment, written here by hand from the format's
 description (no ROS 2 installation is used). The same recorded stream as in
 test_bridge.py, as `geometry_msgs/msg/PointStamped` with a `nav_msgs/msg/Odometry` rate,
-gives the FMU's outputs bit for bit; the type hashes are the RIHS01 of the definitions."""
+gives the FMU's outputs bit for bit; the type hashes are the RIHS01 of the definitions. The
+bridge appears in the ROS graph with `rmw_zenoh`'s liveliness tokens (`@ros2_lv/...`, the
+layout of rmw_zenoh_cpp on zenoh 1.x as read from its source), built here independently."""
 
 import hashlib
 import json
@@ -13,6 +15,7 @@ import time
 
 import numpy as np
 import pytest
+import zenoh
 
 from bridge_peer import ROOT, BridgeProcess, Collector, session, wait_until
 from test_bridge import N, SKIPPED, TS, recorded_stream, through_the_fmu
@@ -79,8 +82,42 @@ def test_the_type_hashes_are_the_rihs01_of_the_definitions():
         assert found[dds_name(name)] == rihs01(name), name
 
 
-def key(topic, name):
-    return f"0/{topic}/{dds_name(name)}/{rihs01(name)}"
+def key(topic, name, domain=0):
+    return f"{domain}/{topic}/{dds_name(name)}/{rihs01(name)}"
+
+
+def graph_token(domain, zid, node_id, entity_id, kind, namespace, node, topic=None, name=None, qos=None):
+    """`@ros2_lv/<domain>/<zid>/<node id>/<entity id>/<kind>/<enclave>/<namespace>/<node>`,
+    then `/<topic>/<DDS type>/<hash>/<QoS>` for an endpoint; names absolute, '/' as '%'."""
+
+    def mangle(n):
+        return ("/" + n.strip("/")).replace("/", "%")
+
+    t = f"@ros2_lv/{domain}/{zid}/{node_id}/{entity_id}/{kind}/%/{mangle(namespace)}/{node}"
+    if topic is not None:
+        t += f"/{mangle(topic)}/{dds_name(name)}/{rihs01(name)}/{qos}"
+    return t
+
+
+def read_qos(q, default_durability):
+    """A token's QoS as rmw_zenoh reads it, empty fields taking its defaults (reliable 1,
+    keep last 1 with depth 42; durability volatile 2, or transient local 1 before 2025)."""
+    reliability, durability, history, deadline, lifespan, liveliness = q.split(":")
+    kind, depth = history.split(",")
+    assert (deadline, lifespan, liveliness) == (",", ",", ",,"), q  # infinite, automatic
+    return int(reliability or 1), int(durability or default_durability), int(kind or 1), int(depth or 42)
+
+
+def graph_tokens(z):
+    return sorted(str(r.ok.key_expr) for r in z.liveliness().get("@ros2_lv/**", timeout=2.0) if r.ok is not None)
+
+
+def bridge_zid(z):
+    """The zenoh id of the one peer of `z` (the bridge), as zenoh prints it."""
+    peers = wait_until(lambda: [str(p) for p in z.info.peers_zid()])
+    assert len(peers) == 1, peers
+    assert re.fullmatch(r"[1-9a-f][0-9a-f]*", peers[0]), peers[0]
+    return peers[0]
 
 
 class Cdr:
@@ -216,6 +253,94 @@ def test_the_ros2_mode_gives_the_fmus_outputs_bit_for_bit(dist, bridge):
         s = b.stats(z)["per_stream"]["r1"]
         # Rejected: the bad CDR, the bad attachment and the NaN (fed as a lost sample).
         assert (s["rejected"], s["missed"], s["late"], s["dropped"]) == (3, 1, 0, 0), s
+        # The default node in the graph: /fdi_bridge, domain 0; the queue depth in the
+        # measured topic's subscription token.
+        zid = bridge_zid(z)
+        found = graph_tokens(z)
+        assert graph_token(0, zid, 0, 0, "NN", "", "fdi_bridge") in found, found
+        measured_token = graph_token(0, zid, 0, 1, "MS", "", "fdi_bridge", "robot/r1/pose/measured", "geometry_msgs/msg/PointStamped", ":2:,100000:,:,:,,")
+        assert measured_token in found, found
         sub.undeclare()
+    finally:
+        z.close()
+
+
+def test_the_bridge_is_a_node_of_the_ros_graph_and_its_stream_endpoints_go_with_the_stream(bridge):
+    b = bridge(
+        {
+            "format": "ros2",
+            "ros2": {"domain": 3, "node_name": "fdi_test", "namespace": "/fleet/a"},
+            "keys": {"rate": "robot/*/odom"},
+            "queue_depth": 50,
+            "stale_after": 0.3,
+            "evict_after": 1.5,
+        }
+    )
+    z = session([b.endpoint])
+    try:
+        zid = bridge_zid(z)
+        node = graph_token(3, zid, 0, 0, "NN", "/fleet/a", "fdi_test")
+        assert node == f"@ros2_lv/3/{zid}/0/0/NN/%/%fleet%a/fdi_test"
+        # Before any stream: the node alone.
+        assert wait_until(lambda: graph_tokens(z) == [node]), graph_tokens(z)
+        changes = []
+        watcher = z.liveliness().declare_subscriber("@ros2_lv/3/**", lambda s: changes.append((s.kind, str(s.key_expr))))
+        time.sleep(0.3)
+        for k in range(10):
+            z.put(key("robot/r7/odom", "nav_msgs/msg/Odometry", 3), odometry(k * TS, 0.5), attachment=attachment(k + 1))
+            z.put(key("robot/r7/pose/measured", "geometry_msgs/msg/PointStamped", 3), point_stamped(k * TS, 0.1 * k, 0, 0), attachment=attachment(k + 1))
+        assert wait_until(lambda: b.stats(z)["totals"]["published"] == 10)
+
+        def endpoint(entity_id, kind, topic, name, qos):
+            return graph_token(3, zid, 0, entity_id, kind, "/fleet/a", "fdi_test", topic, name, qos)
+
+        # Ids 1.. in the order the stream's endpoints are declared; reliable (empty: rmw_zenoh's
+        # default) and volatile (2, written out: older releases defaulted to transient local),
+        # keep last 50 (the queue) for the measured topic, keep last 1 for the rate, keep last
+        # 10 for the corrected topic, keep all (2) for the alarm and status, which block
+        # rather than drop.
+        endpoints = [
+            ("MS", "robot/r7/pose/measured", "geometry_msgs/msg/PointStamped", ":2:,50:,:,:,,"),
+            ("MS", "robot/r7/odom", "nav_msgs/msg/Odometry", ":2:,1:,:,:,,"),
+            ("MP", "robot/r7/pose/corrected", "geometry_msgs/msg/PointStamped", ":2:,10:,:,:,,"),
+            ("MP", "robot/r7/pose/alarm", "std_msgs/msg/Bool", ":2:2,:,:,:,,"),
+            ("MP", "robot/r7/pose/status", "std_msgs/msg/Int32", ":2:2,:,:,:,,"),
+        ]
+        expected = [endpoint(i + 1, *e) for i, e in enumerate(endpoints)]
+        assert wait_until(lambda: graph_tokens(z) == sorted([node, *expected])), graph_tokens(z)
+        assert expected[2] == (
+            f"@ros2_lv/3/{zid}/0/3/MP/%/%fleet%a/fdi_test/%robot%r7%pose%corrected/geometry_msgs::msg::dds_::PointStamped_/"
+            "RIHS01_4c0296af86e01e562e9e0405d138a01537247580076c58ea38d7923ac1045897/:2:,10:,:,:,,"
+        )
+        # Field by field, as rmw_zenoh splits them (13 fields for an endpoint, 9 for a node,
+        # none empty): topic, type and hash are those of the endpoint's data key.
+        assert node.split("/")[3:6] == ["0", "0", "NN"] and len(node.split("/")) == 9
+        for t, (kind, topic, name, _) in zip(expected, endpoints):
+            f = t.split("/")
+            assert len(f) == 13 and all(f), f
+            assert f[:4] == ["@ros2_lv", "3", zid, "0"] and f[5] == kind
+            assert (f[6], f[7], f[8]) == ("%", "%fleet%a", "fdi_test")
+            assert "/".join(["3", f[9].replace("%", "/")[1:], f[10], f[11]]) == key(topic, name, 3)
+        # Reliable (1) and volatile (2) whichever durability default the reader has; keep
+        # last (1) 50, 1, 10, keep all (2).
+        for default_durability in (2, 1):
+            qos = [read_qos(t.split("/")[12], default_durability) for t in expected]
+            assert qos == [(1, 2, 1, 50), (1, 2, 1, 1), (1, 2, 1, 10), (1, 2, 2, 42), (1, 2, 2, 42)], qos
+
+        # Silent: the stream is evicted, its endpoints leave the graph, the node stays.
+        assert wait_until(lambda: b.stats(z)["evicted"] == 1, timeout=5.0)
+        assert wait_until(lambda: graph_tokens(z) == [node]), graph_tokens(z)
+        gone = lambda: sorted(k for kind, k in changes if kind == zenoh.SampleKind.DELETE)  # noqa: E731
+        assert wait_until(lambda: gone() == sorted(expected)), changes
+        assert sorted(k for kind, k in changes if kind == zenoh.SampleKind.PUT) == sorted(expected)
+        # A stream that comes back gets new ids.
+        z.put(key("robot/r7/pose/measured", "geometry_msgs/msg/PointStamped", 3), point_stamped(1.0, 0.0, 0, 0))
+        again = endpoint(6, *endpoints[0])
+        assert wait_until(lambda: again in graph_tokens(z)), graph_tokens(z)
+        # With the bridge, its node goes.
+        b.stop()
+        assert wait_until(lambda: graph_tokens(z) == []), graph_tokens(z)
+        assert wait_until(lambda: node in gone()), changes
+        watcher.undeclare()
     finally:
         z.close()

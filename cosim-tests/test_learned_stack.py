@@ -18,6 +18,9 @@ SELECTION = os.path.join(os.path.dirname(__file__), "..", "models", "plant", "se
 # `selected_model` of each base model, as the modelDescription documents it.
 MODEL_NUMBERS = {"gru": 2, "lstm": 3, "cnn_lstm": 4, "resnet50_lstm": 5, "xception_lstm": 6, "ar": 7, "persistence": 8}
 SPAN = 60 + 7 * 6  # samples one Stage I image spans: M + (c' - 1)(M - L)
+# classifier_steps' default: a classification runs over the sample completing its image and
+# the next two, and its level is reported from the third.
+STEPS = 3
 
 
 def errors(r):
@@ -55,6 +58,34 @@ def test_stage1_and_the_selection_drive_the_outputs(raw):
     assert level == 1 and 0.35 <= confidence <= 1.0
     assert model == MODEL_NUMBERS[level_1]
     assert not errors(m)
+
+
+@pytest.mark.parametrize("steps", [1, STEPS, 6])
+def test_a_classification_spread_over_samples_reports_after_its_last_part(raw, steps):
+    params = {"forecaster": 1, "sample_period": 0.01}
+    if steps != STEPS:
+        params["classifier_steps"] = steps
+    m = raw("FdiMitigation").instantiate().initialize(parameters=params)
+    assert m.slave.getInteger([m.vr["classifier_steps"]]) == [steps]
+    seen = []
+    for k, v in enumerate(tones(SPAN + 6)):
+        m.slave.setReal([m.vr["y_measured"]], [v])
+        m.slave.doStep(k * 0.01, 0.01)
+        seen.append(outputs(m))
+    # The image completes at sample SPAN (index SPAN - 1); its last part runs steps - 1
+    # samples later.
+    first = next(i for i, s in enumerate(seen) if s[0] != 0)
+    assert first == SPAN - 1 + steps - 1
+    assert not errors(m)
+
+
+@pytest.mark.parametrize("steps", [0, 7])
+def test_classifier_steps_beyond_the_samples_between_images_are_refused(raw, steps):
+    m = raw("FdiMitigation").instantiate()
+    m.slave.setupExperiment(startTime=0.0)
+    with pytest.raises(FMICallException):
+        m.slave.setInteger([m.vr["classifier_steps"]], [steps])
+    assert any("classifier_steps" in e for e in errors(m)), m.messages
 
 
 def test_least_squares_reports_no_classification(raw):
@@ -113,7 +144,7 @@ def test_models_are_read_once_at_instantiation_never_per_step(raw):
     shutil.rmtree(os.path.join(m.dir, "resources", "models"))
     m.initialize(parameters={"forecaster": 1, "sample_period": 0.01})
     y = m.vr["y_measured"]
-    for k, v in enumerate(tones(SPAN)):
+    for k, v in enumerate(tones(SPAN + STEPS - 1)):
         m.slave.setReal([y], [v])
         m.slave.doStep(k * 0.01, 0.01)
     assert outputs(m)[0] == 1

@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table in Rust by `cargo xtask model-description`; do not edit. -->
-<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{1be024b6-ceb9-9723-6d6e-f3a7c1308524}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{7a6a350e-255a-8dd3-e77f-de5ffb1e8942}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FdiMitigation" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s"><BaseUnit s="1"/></Unit>
@@ -111,59 +111,62 @@
       <Integer start="20" min="0" max="100000"/>
     </ScalarVariable>
     <!-- 25 -->
+    <ScalarVariable name="classifier_steps" valueReference="26" description="Learned forecasters: samples each Stage I classification is spread over (its classifier run in as many parts of about equal arithmetic, one per sample from the one that completes the image); the level found applies from the sample after the last part. 1 = at once, as offline" causality="parameter" variability="fixed">
+      <Integer start="3" min="1" max="6"/>
+    </ScalarVariable>
+    <!-- 26 -->
     <ScalarVariable name="y_measured" valueReference="20" description="The measurement as received, possibly compromised; NaN or Inf is treated as an untrusted sample" causality="input" variability="discrete">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- 26 -->
+    <!-- 27 -->
     <ScalarVariable name="aux_rate" valueReference="21" description="Rate of the measured quantity from an independent source (per second), used when use_aux_rate" causality="input" variability="discrete">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- 27 -->
+    <!-- 28 -->
     <ScalarVariable name="y_corrected" valueReference="30" description="The corrected measurement: y_measured when trusted, the forecast when not; never NaN" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 28 -->
+    <!-- 29 -->
     <ScalarVariable name="attack_estimate" valueReference="31" description="The injected signal removed, y_measured - y_corrected (0 when trusted or for a non-finite input)" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 29 -->
+    <!-- 30 -->
     <ScalarVariable name="alarm" valueReference="32" description="True while the measurement is not trusted" causality="output" variability="discrete" initial="calculated">
       <Boolean/>
     </ScalarVariable>
-    <!-- 30 -->
+    <!-- 31 -->
     <ScalarVariable name="complexity_level" valueReference="33" description="Stage I complexity level 1..3 (learned_stack); 0 = not classified yet or least_squares" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- 31 -->
+    <!-- 32 -->
     <ScalarVariable name="confidence" valueReference="34" description="Top normalised confidence score of the Stage I classifier; 0 when not classified" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 32 -->
+    <!-- 33 -->
     <ScalarVariable name="selected_model" valueReference="35" description="Forecaster in use: 1 = least-squares AR(p)/ARX; learned_stack: 0 = mean of the fallback models (eq 3.13), 2 = GRU, 3 = LSTM, 4 = CNN-LSTM, 5 = ResNet-50-LSTM, 6 = Xception-LSTM, 7 = AR(p) fitted on the window, 8 = persistence" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- 33 -->
+    <!-- 34 -->
     <ScalarVariable name="residual_score" valueReference="36" description="Normalised residual (y_measured - forecast) / sigma of the current sample" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 34 -->
+    <!-- 35 -->
     <ScalarVariable name="status" valueReference="37" description="0 = trusted (the measurement passes), 1 = mitigating (alarm: the output is the correction), 2 = degraded (the alarm outlasted max_mitigation: the output follows degraded_policy), 3 = warming up" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="27" dependencies="25 26"/>
-      <Unknown index="28" dependencies="25 26"/>
-      <Unknown index="29" dependencies="25 26"/>
-      <Unknown index="30" dependencies=""/>
+      <Unknown index="28" dependencies="26 27"/>
+      <Unknown index="29" dependencies="26 27"/>
+      <Unknown index="30" dependencies="26 27"/>
       <Unknown index="31" dependencies=""/>
       <Unknown index="32" dependencies=""/>
-      <Unknown index="33" dependencies="25 26"/>
-      <Unknown index="34" dependencies="25 26"/>
+      <Unknown index="33" dependencies=""/>
+      <Unknown index="34" dependencies="26 27"/>
+      <Unknown index="35" dependencies="26 27"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="27"/>
       <Unknown index="28"/>
       <Unknown index="29"/>
       <Unknown index="30"/>
@@ -171,6 +174,7 @@
       <Unknown index="32"/>
       <Unknown index="33"/>
       <Unknown index="34"/>
+      <Unknown index="35"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -153,7 +153,12 @@ struct Run {
 
 fn stats(z: &zenoh::Session) -> serde_json::Value {
     for _ in 0..5 {
-        let replies = z.get("fdi/bridge/bench/stats").wait().unwrap();
+        // At interactive-high priority, which the reply takes: ahead of the corrections.
+        let replies = z
+            .get("fdi/bridge/bench/stats")
+            .priority(zenoh::qos::Priority::InteractiveHigh)
+            .wait()
+            .unwrap();
         match replies.recv().map(|r| r.into_result()) {
             Ok(Ok(s)) => return serde_json::from_slice(&s.payload().to_bytes()).unwrap(),
             Ok(Err(e)) => eprintln!(

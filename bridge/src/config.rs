@@ -127,8 +127,8 @@ impl BridgeConfig {
     }
 
     /// # Errors
-    /// A key expression without its one `*` (or `{id}`), a bound out of range, filter
-    /// settings the filter refuses.
+    /// A key expression without its one `*` (or `{id}`), a bound out of range, a ROS 2
+    /// node name or namespace that is not a ROS name, filter settings the filter refuses.
     pub fn validate(&self) -> Result<(), String> {
         for (name, key) in [
             ("measured", Some(&self.keys.measured)),
@@ -163,6 +163,7 @@ impl BridgeConfig {
                 return Err(format!("{name}: expected > 0, got {v}"));
             }
         }
+        self.ros2.validate()?;
         self.filter.mitigator_config().map_err(|e| format!("filter: {e}"))?;
         if !self.zenoh.is_object() {
             return Err("zenoh: expected an object (zenoh's configuration)".into());

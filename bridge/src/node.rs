@@ -15,6 +15,7 @@ use std::time::{Duration, Instant};
 
 use fdi_models::filter::{Filter, Models, Output};
 use serde_json::json;
+use zenoh::liveliness::LivelinessToken;
 use zenoh::pubsub::Publisher;
 use zenoh::qos::{CongestionControl, Priority};
 use zenoh::sample::{Sample, SampleKind};
@@ -22,7 +23,7 @@ use zenoh::{Session, Wait};
 
 use crate::config::{key_for, BridgeConfig, Format, Keys, StreamPattern};
 use crate::payload::{self, Reading, Rejection, STALE};
-use crate::ros2::{self, Attachment, Odometry, PointStamped};
+use crate::ros2::{self, Attachment, EntityKind, GraphNode, History, Odometry, PointStamped};
 
 /// The counters of one stream (and, summed, of the bridge).
 #[derive(Default)]
@@ -153,6 +154,9 @@ struct StreamState {
     /// session knows, which made the bridge's cost per sample grow with the number of
     /// streams. Undeclared when the stream goes ([`Shared::retire`]).
     declared: Vec<zenoh::key_expr::KeyExpr<'static>>,
+    /// ROS 2 mode: the graph tokens of the stream's subscriptions and publishers
+    /// ([`Shared::graph_tokens`]), undeclared with its keys.
+    tokens: Vec<LivelinessToken>,
 }
 
 /// The parts of the bridge every thread sees.
@@ -171,6 +175,10 @@ pub struct Shared {
     retired: Counters,
     evicted: AtomicU64,
     next_worker: AtomicU64,
+    /// ROS 2 mode: the bridge as a node of the ROS graph.
+    graph: Option<GraphNode>,
+    /// The id of the next graph entity (the node is 0).
+    next_entity: AtomicU64,
 }
 
 /// The running bridge; dropping it undeclares everything.
@@ -178,7 +186,9 @@ pub struct Bridge {
     pub shared: Arc<Shared>,
     _subscribers: Vec<zenoh::pubsub::Subscriber<()>>,
     _alive: Option<zenoh::pubsub::Subscriber<()>>,
-    _token: zenoh::liveliness::LivelinessToken,
+    _token: LivelinessToken,
+    /// ROS 2 mode: the node's graph token.
+    _graph_token: Option<LivelinessToken>,
     _threads: Vec<std::thread::JoinHandle<()>>,
 }
 
@@ -383,6 +393,10 @@ impl Shared {
             k.record.as_deref().map(|t| publisher(t, false)).transpose()?,
         );
         let (alarm, status) = (publisher(&k.alarm, true)?, publisher(&k.status, true)?);
+        let tokens = match &self.graph {
+            Some(g) => self.graph_tokens(g, &s.id)?,
+            None => Vec::new(),
+        };
         Ok(StreamState {
             shared: s.clone(),
             filter: self.new_filter()?,
@@ -396,7 +410,42 @@ impl Shared {
             alarm,
             status,
             declared: declared.into_inner(),
+            tokens,
         })
+    }
+
+    /// The graph tokens of one stream, with new entity ids: a subscription to the measured
+    /// topic (keep last `queue_depth`, the stream's queue) and to the rate's (keep last 1:
+    /// only the latest rate is kept), publishers of the corrected topic (keep last 10,
+    /// rmw's usual depth; nothing is kept, as for any volatile publisher) and of the alarm
+    /// and the status (keep all: they block rather than drop, which is what `rmw_zenoh`
+    /// does for reliable keep-all publishers). All reliable and volatile.
+    fn graph_tokens(&self, g: &GraphNode, id: &str) -> Result<Vec<LivelinessToken>, String> {
+        use EntityKind::{Publisher as Pub, Subscription as Sub};
+        let k = &self.cfg.keys;
+        let topic = |t: &str| StreamPattern::new(t).map(|p| p.key_for(id));
+        let token = |kind: EntityKind, topic: String, ty: ros2::RosType, history: History| {
+            let n = self.next_entity.fetch_add(1, Ordering::Relaxed);
+            let key = g.entity_token(n, kind, &topic, ty, history);
+            self.session
+                .liveliness()
+                .declare_token(key.clone())
+                .wait()
+                .map_err(|e| format!("cannot declare the token {key}: {e}"))
+        };
+        let (queue, latest, usual) = (
+            History::KeepLast(self.cfg.queue_depth),
+            History::KeepLast(1),
+            History::KeepLast(10),
+        );
+        let mut tokens = vec![token(Sub, topic(&k.measured)?, ros2::POINT_STAMPED, queue)?];
+        if let Some(r) = &k.rate {
+            tokens.push(token(Sub, topic(r)?, ros2::ODOMETRY, latest)?);
+        }
+        tokens.push(token(Pub, key_for(&k.corrected, id), ros2::POINT_STAMPED, usual)?);
+        tokens.push(token(Pub, key_for(&k.alarm, id), ros2::BOOL, History::KeepAll)?);
+        tokens.push(token(Pub, key_for(&k.status, id), ros2::INT32, History::KeepAll)?);
+        Ok(tokens)
     }
 
     /// A filter for a new stream (or one that starts over).
@@ -509,10 +558,14 @@ impl Shared {
         }
     }
 
-    /// Drops a stream's state: its publishers go, and its keys are undeclared, so that a
-    /// day of streams coming and going leaves nothing behind in the session.
+    /// Drops a stream's state: its graph tokens and publishers go, and its keys are
+    /// undeclared, so that a day of streams coming and going leaves nothing behind in the
+    /// session.
     fn retire(&self, st: StreamState) {
-        let StreamState { declared, .. } = st;
+        let StreamState { declared, tokens, .. } = st;
+        for t in tokens {
+            let _ = t.undeclare().wait();
+        }
         for ke in declared {
             let _ = self.session.undeclare(ke).wait();
         }
@@ -605,8 +658,8 @@ impl Shared {
 }
 
 impl Bridge {
-    /// Declares the subscribers, the counters' queryable and the liveliness token, and
-    /// starts the workers.
+    /// Declares the subscribers, the counters' queryable and the liveliness token (and, in
+    /// the ROS 2 mode, the node's graph token), and starts the workers.
     ///
     /// # Errors
     /// A key the session refuses, filter settings or models that cannot make a filter.
@@ -622,6 +675,13 @@ impl Bridge {
         };
         let (senders, receivers): (Vec<_>, Vec<_>) = (0..workers).map(|_| mpsc::channel()).unzip();
         let keys = cfg.wire_keys();
+        let graph = (cfg.format == Format::Ros2).then(|| GraphNode {
+            domain: cfg.ros2.domain,
+            zid: session.zid().to_string(),
+            id: 0,
+            namespace: cfg.ros2.namespace_path(),
+            name: cfg.ros2.node_name.clone(),
+        });
         let shared = Arc::new(Shared {
             measured: StreamPattern::new(&keys.measured)?,
             rate: keys.rate.as_deref().map(StreamPattern::new).transpose()?,
@@ -635,6 +695,8 @@ impl Bridge {
             retired: Counters::default(),
             evicted: AtomicU64::new(0),
             next_worker: AtomicU64::new(0),
+            graph,
+            next_entity: AtomicU64::new(1),
         });
         // Fails here, not at the first sample, when the settings or the models are unusable.
         shared.new_filter().map_err(|e| format!("filter: {e}"))?;
@@ -650,6 +712,16 @@ impl Bridge {
             );
         }
 
+        let graph_token = match &shared.graph {
+            Some(g) => Some(
+                session
+                    .liveliness()
+                    .declare_token(g.token())
+                    .wait()
+                    .map_err(|e| format!("ROS 2 node token: {e}"))?,
+            ),
+            None => None,
+        };
         let mut subscribers = Vec::new();
         let sh = shared.clone();
         subscribers.push(
@@ -695,7 +767,13 @@ impl Bridge {
                 .name("fdi-stats".into())
                 .spawn(move || {
                     while let Ok(q) = queryable.recv() {
-                        let _ = q.reply(q.key_expr().clone(), sh.stats().to_string()).wait();
+                        // Not batched behind the corrections; the reply takes the query's
+                        // priority, so an operator asks at interactive-high priority
+                        // to be answered ahead of them under saturation.
+                        let _ = q
+                            .reply(q.key_expr().clone(), sh.stats().to_string())
+                            .express(true)
+                            .wait();
                     }
                 })
                 .map_err(|e| e.to_string())?,
@@ -710,6 +788,7 @@ impl Bridge {
             _subscribers: subscribers,
             _alive: alive,
             _token: token,
+            _graph_token: graph_token,
             _threads: threads,
         })
     }

@@ -12,6 +12,26 @@
 //! corrected, its header kept), `std_msgs/msg/Bool` (alarm), `std_msgs/msg/Int32` (status).
 //! The type hashes are RIHS01 (REP 2011), recomputed from the type definitions by
 //! `cosim-tests/test_bridge_ros2.py`.
+//!
+//! The ROS graph ([`GraphNode`]): `rmw_zenoh` learns of nodes, publishers and subscriptions
+//! from liveliness tokens, one per entity, while it exists:
+//!
+//! `@ros2_lv/<domain>/<zid>/<node id>/<entity id>/<kind>/<enclave>/<namespace>/<node name>`
+//! and, for a publisher or subscription, `/<topic>/<DDS type>/<type hash>/<QoS>` after it.
+//!
+//! - `zid`: the session's zenoh id as zenoh prints it (lowercase hex of the little-endian
+//!   u128, no leading zeros);
+//! - ids: decimal, one counter per session; a node's own token has its id twice;
+//! - kind: `NN` node, `MP` publisher, `MS` subscription (`SS` service, `SC` client);
+//! - names are absolute with every `/` written `%`: the enclave `/` and the root namespace
+//!   are `%`, the topic `/robot/r1/pose/corrected` is `%robot%r1%pose%corrected`;
+//! - QoS: [`qos_string`].
+//!
+//! This is the layout of `rmw_zenoh_cpp` on zenoh 1.x (its Jazzy, Kilted and Rolling
+//! releases since early 2025), as read from its `liveliness_utils.cpp` and `qos.cpp`. The
+//! Rolling sources of 2024, on zenoh-c 0.11, printed the zid byte by byte (each in hex
+//! without padding); the default durability was transient local until rmw_zenoh PR 521
+//! (March 2025, backported to Jazzy), which is why [`qos_string`] writes it out.
 
 use serde::{Deserialize, Serialize};
 
@@ -77,6 +97,10 @@ pub struct Ros2Config {
     pub domain: u32,
     pub axis: Axis,
     pub rate_from: RateFrom,
+    /// The node the bridge appears as in the ROS graph.
+    pub node_name: String,
+    /// The node's namespace: `""` (the root), or segments such as `/fleet/a`.
+    pub namespace: String,
 }
 
 impl Default for Ros2Config {
@@ -85,7 +109,142 @@ impl Default for Ros2Config {
             domain: 0,
             axis: Axis::X,
             rate_from: RateFrom::WorldX,
+            node_name: "fdi_bridge".into(),
+            namespace: String::new(),
         }
+    }
+}
+
+/// A ROS name token: letters, digits and underscores, not starting with a digit.
+fn valid_ros_token(s: &str) -> bool {
+    !s.is_empty()
+        && !s.starts_with(|c: char| c.is_ascii_digit())
+        && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+impl Ros2Config {
+    /// # Errors
+    /// A node name or a namespace segment that is not a ROS name.
+    pub fn validate(&self) -> Result<(), String> {
+        if !valid_ros_token(&self.node_name) {
+            return Err(format!(
+                "ros2.node_name: expected letters, digits and '_', not starting with a digit, got {:?}",
+                self.node_name
+            ));
+        }
+        let ns = self.namespace.strip_prefix('/').unwrap_or(&self.namespace);
+        if !ns.is_empty() && !ns.split('/').all(valid_ros_token) {
+            return Err(format!(
+                "ros2.namespace: expected \"\" or segments of letters, digits and '_' (not starting with a digit) such as \"/fleet/a\", got {:?}",
+                self.namespace
+            ));
+        }
+        Ok(())
+    }
+
+    /// The namespace as ROS writes it: `/`, or `/a/b`.
+    pub fn namespace_path(&self) -> String {
+        format!("/{}", self.namespace.trim_start_matches('/'))
+    }
+}
+
+/// An endpoint's history.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum History {
+    KeepLast(usize),
+    KeepAll,
+}
+
+/// `rmw_zenoh`'s default depth: a token leaves out a depth equal to it (as 0, "the
+/// middleware's default", which it becomes).
+pub const RMW_ZENOH_DEFAULT_DEPTH: usize = 42;
+
+/// The QoS field of a token for a reliable, volatile endpoint with infinite deadline,
+/// lifespan and lease and automatic liveliness:
+/// `<reliability>:<durability>:<history>,<depth>:<deadline s>,<ns>:<lifespan s>,<ns>:<liveliness>,<lease s>,<ns>`
+/// with the `rmw_qos_*_policy_t` values in decimal. `rmw_zenoh` leaves a field empty where
+/// it is its default (reliable, volatile, keep last, depth 42, infinite, automatic); the
+/// durability is written all the same (`2`, volatile), so that the releases whose default
+/// was transient local read it right too. Keep last 10: `:2:,10:,:,:,,`; keep all:
+/// `:2:2,:,:,:,,`.
+pub fn qos_string(history: History) -> String {
+    let kind = if history == History::KeepAll { "2" } else { "" };
+    let depth = match history {
+        History::KeepLast(d) if d != 0 && d != RMW_ZENOH_DEFAULT_DEPTH => d.to_string(),
+        _ => String::new(),
+    };
+    format!(":2:{kind},{depth}:,:,:,,")
+}
+
+/// The kind of a graph entity, as its token names it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EntityKind {
+    Node,
+    Publisher,
+    Subscription,
+    Service,
+    Client,
+}
+
+impl EntityKind {
+    pub fn code(self) -> &'static str {
+        match self {
+            EntityKind::Node => "NN",
+            EntityKind::Publisher => "MP",
+            EntityKind::Subscription => "MS",
+            EntityKind::Service => "SS",
+            EntityKind::Client => "SC",
+        }
+    }
+}
+
+/// A ROS name with its `/` written `%` (absolute: a leading `/` is added where missing).
+fn mangle(name: &str) -> String {
+    format!("/{}", name.trim_matches('/')).replace('/', "%")
+}
+
+/// The bridge as a node of the ROS graph: what every token of its session starts with.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct GraphNode {
+    pub domain: u32,
+    /// The session's zenoh id, as zenoh prints it.
+    pub zid: String,
+    pub id: u64,
+    /// `/` or `/a/b`.
+    pub namespace: String,
+    pub name: String,
+}
+
+impl GraphNode {
+    fn prefix(&self, id: u64, kind: EntityKind) -> String {
+        // The enclave: rcl's default, `/`.
+        format!(
+            "@ros2_lv/{}/{}/{}/{id}/{}/%/{}/{}",
+            self.domain,
+            self.zid,
+            self.id,
+            kind.code(),
+            mangle(&self.namespace),
+            self.name
+        )
+    }
+
+    /// The node's own token.
+    pub fn token(&self) -> String {
+        self.prefix(self.id, EntityKind::Node)
+    }
+
+    /// The token of one of the node's publishers or subscriptions (`topic` with or without
+    /// its leading `/`).
+    pub fn entity_token(&self, id: u64, kind: EntityKind, topic: &str, ty: RosType, history: History) -> String {
+        format!(
+            "{}/{}/{}/{}/{}",
+            self.prefix(id, kind),
+            mangle(topic),
+            ty.dds_name,
+            ty.hash,
+            qos_string(history)
+        )
     }
 }
 
@@ -473,6 +632,75 @@ mod tests {
         assert_eq!(d.rate(RateFrom::TwistX), 0.7);
         assert!(d.rate(RateFrom::WorldX).abs() < 1e-12);
         assert!((d.rate(RateFrom::WorldY) - 0.7).abs() < 1e-12);
+    }
+
+    #[test]
+    fn graph_tokens_follow_rmw_zenoh() {
+        let root = GraphNode {
+            domain: 0,
+            zid: "f1e2d3c4b5a69788".into(),
+            id: 0,
+            namespace: "/".into(),
+            name: "fdi_bridge".into(),
+        };
+        assert_eq!(root.token(), "@ros2_lv/0/f1e2d3c4b5a69788/0/0/NN/%/%/fdi_bridge");
+        assert_eq!(
+            root.entity_token(4, EntityKind::Subscription, "robot/r1/pose/measured", POINT_STAMPED, History::KeepLast(64)),
+            "@ros2_lv/0/f1e2d3c4b5a69788/0/4/MS/%/%/fdi_bridge/%robot%r1%pose%measured/geometry_msgs::msg::dds_::PointStamped_/RIHS01_4c0296af86e01e562e9e0405d138a01537247580076c58ea38d7923ac1045897/:2:,64:,:,:,,"
+        );
+        let fleet = GraphNode {
+            domain: 7,
+            namespace: "/fleet/a".into(),
+            id: 3,
+            ..root
+        };
+        assert_eq!(
+            fleet.token(),
+            "@ros2_lv/7/f1e2d3c4b5a69788/3/3/NN/%/%fleet%a/fdi_bridge"
+        );
+        assert_eq!(
+            fleet.entity_token(9, EntityKind::Publisher, "/robot/r1/pose/alarm", BOOL, History::KeepAll),
+            "@ros2_lv/7/f1e2d3c4b5a69788/3/9/MP/%/%fleet%a/fdi_bridge/%robot%r1%pose%alarm/std_msgs::msg::dds_::Bool_/RIHS01_feb91e995ff9ebd09c0cb3d2aed18b11077585839fb5db80193b62d74528f6c9/:2:2,:,:,:,,"
+        );
+        assert_eq!(qos_string(History::KeepLast(10)), ":2:,10:,:,:,,");
+        assert_eq!(qos_string(History::KeepLast(42)), ":2:,:,:,:,,");
+        assert_eq!(qos_string(History::KeepLast(0)), ":2:,:,:,:,,");
+    }
+
+    #[test]
+    fn node_names_and_namespaces_are_ros_names() {
+        let ok = |name: &str, namespace: &str| {
+            Ros2Config {
+                node_name: name.into(),
+                namespace: namespace.into(),
+                ..Ros2Config::default()
+            }
+            .validate()
+        };
+        assert_eq!(ok("fdi_bridge", ""), Ok(()));
+        assert_eq!(ok("b2", "/fleet/a_1"), Ok(()));
+        assert_eq!(ok("b2", "fleet"), Ok(()));
+        assert_eq!(ok("b2", "/"), Ok(()));
+        for (name, ns, says) in [
+            ("", "", "ros2.node_name"),
+            ("fdi-bridge", "", "ros2.node_name"),
+            ("2b", "", "ros2.node_name"),
+            ("b/c", "", "ros2.node_name"),
+            ("b", "/fleet/", "ros2.namespace"),
+            ("b", "//fleet", "ros2.namespace"),
+            ("b", "/fleet/1a", "ros2.namespace"),
+            ("b", "/fleet a", "ros2.namespace"),
+        ] {
+            assert!(ok(name, ns).unwrap_err().contains(says), "{name:?} {ns:?}");
+        }
+        let c = Ros2Config {
+            namespace: "fleet/a".into(),
+            ..Ros2Config::default()
+        };
+        assert_eq!(
+            (c.namespace_path(), Ros2Config::default().namespace_path()),
+            ("/fleet/a".into(), "/".into())
+        );
     }
 
     #[test]

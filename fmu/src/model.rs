@@ -64,6 +64,7 @@ pub mod vr {
     pub const MAX_DEAD_RECKONING: u32 = 23;
     pub const ACCEL_LIMIT: u32 = 24;
     pub const RECKON_HORIZON: u32 = 25;
+    pub const CLASSIFIER_STEPS: u32 = 26;
     pub const Y_MEASURED: u32 = 20;
     pub const AUX_RATE: u32 = 21;
     pub const Y_CORRECTED: u32 = 30;
@@ -248,6 +249,7 @@ impl FmuModel for FdiMitigation {
             Variable::integer_parameter("trend_window", vr::TREND_WINDOW, d.trend_window as i32, "Signal only: trusted samples whose straight-line slope a free run extrapolates").integer_range(Some(2), Some(100_000)),
             Variable::integer_parameter("level_shift", vr::LEVEL_SHIFT, 0, "Signal only, a jump after which the measurement moves as before: 0 = accept it after one sample (the end of an undetected ramp is taken at once, so nothing is made worse than without mitigation; a bias passes after its first sample), 1 = remove it until the measurement returns (biases removed; the end of an undetected ramp is held off too, which makes that run worse)").integer_range(Some(0), Some(1)),
             Variable::integer_parameter("warmup", vr::WARMUP, d.warmup as i32, "Samples before the detector may act").integer_range(Some(0), Some(100_000)),
+            Variable::integer_parameter("classifier_steps", vr::CLASSIFIER_STEPS, d.classifier_steps as i32, "Learned forecasters: samples each Stage I classification is spread over (its classifier run in as many parts of about equal arithmetic, one per sample from the one that completes the image); the level found applies from the sample after the last part. 1 = at once, as offline").integer_range(Some(1), Some(6)),
             Variable::real_input("y_measured", vr::Y_MEASURED, 0.0, "", "The measurement as received, possibly compromised; NaN or Inf is treated as an untrusted sample"),
             Variable::real_input("aux_rate", vr::AUX_RATE, 0.0, "", "Rate of the measured quantity from an independent source (per second), used when use_aux_rate"),
             Variable::real_output("y_corrected", vr::Y_CORRECTED, "", "The corrected measurement: y_measured when trusted, the forecast when not; never NaN").depends_on(signal),
@@ -368,6 +370,7 @@ impl FmuModel for FdiMitigation {
             vr::FORECASTER => c.forecaster.code(),
             vr::DEGRADED_POLICY => self.policy_code(),
             vr::TREND_WINDOW => c.trend_window as i32,
+            vr::CLASSIFIER_STEPS => c.classifier_steps as i32,
             vr::LEVEL_SHIFT => self.level_shift_code(),
             vr::STATUS => self.current.status,
             vr::COMPLEXITY_LEVEL => self.filter.as_ref().map_or(0, Filter::complexity_level),
@@ -392,6 +395,7 @@ impl FmuModel for FdiMitigation {
                     .ok_or_else(|| ModelError::invalid("forecaster", x, "must be an item of ForecasterKind (0..=8)"))?
             }
             vr::TREND_WINDOW => c.trend_window = n,
+            vr::CLASSIFIER_STEPS => c.classifier_steps = n,
             vr::LEVEL_SHIFT => {
                 c.level_shift = match x {
                     0 => LevelShift::Accept,

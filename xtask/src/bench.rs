@@ -5,13 +5,17 @@
 //! inputs set before every step as a master would. The mean is over all steps; the worst
 //! single step matters too for a sampled-data block (DESIGN §4.7), so it is printed.
 //! The learned stack reads a models folder (default: the set the FMU carries) as the FMU
-//! reads its `resources/models/`; its instantiation (reading and verifying the model files) and the first initialisation
-//! with the stack (tract's parsing and optimisation) are timed too.
+//! reads its `resources/models/`; its instantiation (reading and verifying the model
+//! files) and the first initialisation with the stack (tract's parsing and optimisation)
+//! are timed too. `--classifier-steps N` sets its `classifier_steps` (1: each
+//! classification within one step, as offline); the breakdown of its steps (Stage I,
+//! classifier, base models) comes from `fdi_models::costs`.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use fdi_mitigation::FdiMitigation;
+use fdi_models::costs::Costs;
 use fmi_export::instance::Instance;
 use fmi_export::logger::Logger;
 use fmi_export::{FmuModel, InstantiateContext};
@@ -118,7 +122,7 @@ fn resources_with(models: &Path) -> Result<PathBuf, String> {
     Ok(resources.join("resources"))
 }
 
-pub fn run(models: &Path) -> Result<(), String> {
+pub fn run(models: &Path, classifier_steps: Option<i32>) -> Result<(), String> {
     let steps = 20_000;
     let mut rows = Vec::new();
 
@@ -169,7 +173,7 @@ pub fn run(models: &Path) -> Result<(), String> {
             t0.elapsed().as_secs_f64() * 1e3
         })
         .collect();
-    let mut breakdown: Option<(Vec<u128>, Vec<StepKind>)> = None;
+    let mut breakdown: Option<(Vec<u128>, Vec<StepKind>, Vec<Costs>)> = None;
     for (label, use_aux, stack) in [
         ("FdiMitigation, signal only (AR)", false, false),
         ("FdiMitigation, with aux_rate (ARX + drift test)", true, false),
@@ -181,11 +185,17 @@ pub fn run(models: &Path) -> Result<(), String> {
             .unwrap();
         m.set_integer(&[vr::<FdiMitigation>("forecaster")], &[i32::from(stack)])
             .unwrap();
+        if let Some(steps) = classifier_steps {
+            m.set_integer(&[vr::<FdiMitigation>("classifier_steps")], &[steps])
+                .map_err(|e| format!("classifier_steps = {steps}: {e:?}"))?;
+        }
         m.enter_initialization_mode();
         m.exit_initialization_mode().unwrap();
         let (ym, aux) = (vr::<FdiMitigation>("y_measured"), vr::<FdiMitigation>("aux_rate"));
         let alarm = vr::<FdiMitigation>("alarm");
         let mut alarms = Vec::with_capacity(steps);
+        let mut parts = Vec::with_capacity(steps);
+        let _ = fdi_models::costs::take();
         // A robot at 0.48 m/s with the paper's chirp repeating every 15 s: nominal and alarm steps.
         let ns = durations(steps, |k| {
             let t = k as f64 * TS;
@@ -193,6 +203,7 @@ pub fn run(models: &Path) -> Result<(), String> {
             m.set_real(&[ym, aux], &[40.0 - 0.48 * t + noise + chirp(t), -0.48])
                 .unwrap();
             m.do_step(t, TS).unwrap();
+            parts.push(fdi_models::costs::take());
             let mut a = [false];
             m.get_boolean(&[alarm], &mut a).unwrap();
             alarms.push(a[0]);
@@ -216,23 +227,24 @@ pub fn run(models: &Path) -> Result<(), String> {
                     }
                 })
                 .collect();
-            breakdown = Some((ns, kinds));
+            breakdown = Some((ns, kinds, parts));
         }
     }
 
     println!(
-        "Cost of one fmi2DoStep (one sample, T_s = 50 ms, inputs set before each step), {steps} steps each; learned models: {}\n",
-        models.display()
+        "Cost of one fmi2DoStep (one sample, T_s = 50 ms, inputs set before each step), {steps} steps each; learned models: {}, classifier_steps = {}\n",
+        models.display(),
+        classifier_steps.map_or_else(|| "the FMU's default".to_string(), |s| s.to_string())
     );
     println!("| FMU | mean [µs] | p99 [µs] | max [µs] |");
     println!("|---|---:|---:|---:|");
     for (label, t) in rows {
         println!("| {label} | {:.2} | {:.2} | {:.2} |", t.mean_us, t.p99_us, t.max_us);
     }
-    if let Some((ns, kinds)) = breakdown {
-        println!("\nThe learned stack's steps by what they do (Stage I's frame grid; the alarm output):\n");
-        println!("| step | steps | mean [µs] | p99 [µs] | max [µs] |");
-        println!("|---|---:|---:|---:|---:|");
+    if let Some((ns, kinds, parts)) = breakdown {
+        println!("\nThe learned stack's steps by what they do (Stage I's frame grid; the alarm output), with the mean time in Stage I, the classifier and the base models' inferences (their count per step):\n");
+        println!("| step | steps | mean [µs] | p99 [µs] | max [µs] | Stage I [µs] | classifier [µs] | forecasts [µs] (inferences) |");
+        println!("|---|---:|---:|---:|---:|---:|---:|---:|");
         let mut present: Vec<StepKind> = kinds.clone();
         present.sort_unstable();
         present.dedup();
@@ -244,13 +256,24 @@ pub fn run(models: &Path) -> Result<(), String> {
                 .map(|(t, _)| *t)
                 .collect();
             let t = Timing::of(&of_kind);
+            let of_parts: Vec<&Costs> = parts
+                .iter()
+                .zip(&kinds)
+                .filter(|(_, k)| **k == kind)
+                .map(|(c, _)| c)
+                .collect();
+            let mean = |f: fn(&Costs) -> u64| of_parts.iter().map(|c| f(c) as f64).sum::<f64>() / of_parts.len() as f64;
             println!(
-                "| {} | {} | {:.2} | {:.2} | {:.2} |",
+                "| {} | {} | {:.2} | {:.2} | {:.2} | {:.0} | {:.0} | {:.0} ({:.1}) |",
                 kind.label(),
                 of_kind.len(),
                 t.mean_us,
                 t.p99_us,
-                t.max_us
+                t.max_us,
+                mean(|c| c.stage1_ns) / 1e3,
+                mean(|c| c.classifier_ns) / 1e3,
+                mean(|c| c.forecast_ns) / 1e3,
+                mean(|c| c.forecasts),
             );
         }
         let mut order: Vec<usize> = (0..ns.len()).collect();
@@ -258,7 +281,18 @@ pub fn run(models: &Path) -> Result<(), String> {
         let worst: Vec<String> = order
             .iter()
             .take(5)
-            .map(|&k| format!("step {k}: {:.0} µs, {}", ns[k] as f64 / 1e3, kinds[k].label()))
+            .map(|&k| {
+                let c = &parts[k];
+                format!(
+                    "step {k}: {:.0} µs, {} (Stage I {:.0} µs, classifier {:.0} µs, {} inferences {:.0} µs)",
+                    ns[k] as f64 / 1e3,
+                    kinds[k].label(),
+                    c.stage1_ns as f64 / 1e3,
+                    c.classifier_ns as f64 / 1e3,
+                    c.forecasts,
+                    c.forecast_ns as f64 / 1e3
+                )
+            })
             .collect();
         println!("\nThe five worst steps: {}", worst.join("; "));
     }

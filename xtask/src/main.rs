@@ -193,6 +193,9 @@ enum Task {
         /// `resources/models/`; default: the set the FMU carries.
         #[arg(long)]
         models: Option<PathBuf>,
+        /// The learned stack's `classifier_steps` (default: the FMU's).
+        #[arg(long)]
+        classifier_steps: Option<i32>,
     },
     /// Runs the no-harm campaign (cosim-tests/campaign).
     Campaign(campaign::CampaignArgs),
@@ -208,7 +211,10 @@ enum Task {
 fn main() -> ExitCode {
     let result = match Cli::parse().task {
         Task::ModelDescription => write_model_descriptions(),
-        Task::BenchSteps { models } => bench::run(&models.unwrap_or_else(|| root().join(FMU_MODELS))),
+        Task::BenchSteps {
+            models,
+            classifier_steps,
+        } => bench::run(&models.unwrap_or_else(|| root().join(FMU_MODELS)), classifier_steps),
         Task::Campaign(args) => campaign::main(args, &root()),
         Task::PlantData { out } => plant_data::main(
             &out.unwrap_or_else(|| root().join("out/plant-data")),

@@ -3,7 +3,7 @@
 
 use crate::config::{Affine, ClassifierSpec};
 use crate::error::Result;
-use crate::onnx::OnnxModel;
+use crate::onnx::{OnnxModel, PartialRun};
 
 #[derive(Debug)]
 pub struct Classifier {
@@ -26,16 +26,35 @@ impl Classifier {
     /// C_n for each level, from an image laid out `c' × ζ × ζ` (Stage I's layout) in the
     /// generator's gray levels.
     pub fn confidences(&self, image: &[f32]) -> Result<Vec<f64>> {
+        let p = self.model.run(&self.input(image))?;
+        Ok(normalised(&p))
+    }
+
+    /// [`Classifier::confidences`] as a run that [`Classifier::finish`] completes, carried
+    /// on part by part with the model's [`OnnxModel::advance`] in between.
+    pub fn start(&self, image: &[f32]) -> Result<PartialRun> {
+        self.model.start(&self.input(image))
+    }
+
+    /// The confidences of a run from [`Classifier::start`], equal bit for bit to
+    /// [`Classifier::confidences`] of its image.
+    pub fn finish(&self, run: PartialRun) -> Result<Vec<f64>> {
+        Ok(normalised(&self.model.finish(run)?))
+    }
+
+    fn input(&self, image: &[f32]) -> Vec<f32> {
         let Affine { offset, scale } = self.normalisation;
-        let input: Vec<f32> = image
+        image
             .iter()
             .map(|&x| ((f64::from(x) - offset) / scale) as f32)
-            .collect();
-        let p = self.model.run(&input)?;
-        // Eq 33: the graph ends in a softmax already; dividing by the sum keeps it exact.
-        let sum: f64 = p.iter().map(|&x| f64::from(x)).sum();
-        Ok(p.iter().map(|&x| f64::from(x) / sum).collect())
+            .collect()
     }
+}
+
+/// Eq 33: the graph ends in a softmax already; dividing by the sum keeps it exact.
+fn normalised(p: &[f32]) -> Vec<f64> {
+    let sum: f64 = p.iter().map(|&x| f64::from(x)).sum();
+    p.iter().map(|&x| f64::from(x) / sum).collect()
 }
 
 /// Eq 34: the 1-based level with the highest confidence, and that confidence.

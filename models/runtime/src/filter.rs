@@ -127,7 +127,14 @@ pub struct FilterConfig {
     pub trend_window: usize,
     pub level_shift: LevelShift,
     pub warmup: usize,
+    /// The learned stack: samples each classification is spread over
+    /// ([`StackForecaster::spread_classifier`]).
+    pub classifier_steps: usize,
 }
+
+/// The learned stack's default spread of a classification: three samples, so that a
+/// step carries a third of the classifier (its cost measured by `cargo xtask bench-steps`).
+pub const DEFAULT_CLASSIFIER_STEPS: usize = 3;
 
 impl Default for FilterConfig {
     fn default() -> Self {
@@ -156,6 +163,7 @@ impl Default for FilterConfig {
             trend_window: d.trend_window,
             level_shift: d.level_shift,
             warmup: d.warmup,
+            classifier_steps: DEFAULT_CLASSIFIER_STEPS,
         }
     }
 }
@@ -312,7 +320,8 @@ impl Filter {
                 let f = match kind {
                     ForecasterKind::Base(n) => StackForecaster::fixed(stack, n),
                     _ => StackForecaster::new(stack),
-                };
+                }
+                .and_then(|f| f.spread_classifier(cfg.classifier_steps));
                 Mitigator::with_forecaster(mc, Box::new(f.map_err(|e| e.to_string())?))
             }
             (kind, Err(why)) => return Err(format!("forecaster = {} needs the learned models: {why}", kind.name())),

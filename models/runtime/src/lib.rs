@@ -13,6 +13,7 @@
 
 pub mod classifier;
 pub mod config;
+pub mod costs;
 pub mod error;
 pub mod filter;
 pub mod forecaster;

@@ -10,7 +10,9 @@ use fdi_pipeline::estimator::{ConfigError, ForecastChoice, History, WindowForeca
 use fdi_pipeline::stage1::{Stage1Config, Stage1Stream};
 
 use crate::classifier::predicted_level;
+use crate::costs::{self, Part};
 use crate::error::{ModelError, Result};
+use crate::onnx::PartialRun;
 use crate::stack::ModelStack;
 
 /// The number `selected_model` reports for each base model of the stack; 0 is the eq 3.13
@@ -44,12 +46,20 @@ pub struct StackForecaster {
     /// One base model used whatever Stage I says (index into `stack.forecasters`).
     fixed: Option<usize>,
     /// The values Stage I was last given, oldest first (the newest image span of the
-    /// history at the last classification), and `samples` then: when the history has only
-    /// moved on by one hop since, Stage I is streamed one frame instead of re-imaged.
+    /// history then, or all of it before a span existed), and `samples` then: when the
+    /// history has only moved on by one hop since, Stage I is streamed one frame instead of
+    /// re-imaged.
     fed: VecDeque<f64>,
     fed_at: u64,
     /// Classifications that re-imaged the whole span (the others streamed one frame).
     reimaged: u64,
+    /// Where each of the samples a classification is spread over ends its part of the
+    /// classifier's plan ([`crate::OnnxModel::split`]); one part: at once.
+    parts: Vec<usize>,
+    /// The classification under way and its parts done; the image last classified (for
+    /// the state while one is under way).
+    pending: Option<(PartialRun, usize)>,
+    pending_image: Vec<f32>,
 }
 
 impl StackForecaster {
@@ -97,8 +107,85 @@ impl StackForecaster {
             fed: VecDeque::new(),
             fed_at: 0,
             reimaged: 0,
+            parts: vec![usize::MAX],
+            pending: None,
+            pending_image: Vec::new(),
             stack,
         })
+    }
+
+    /// Spreads each classification over `steps` samples: the classifier's plan is cut into
+    /// `steps` parts of about equal arithmetic, one run at each sample from the one that
+    /// completes the image, and the level found applies from the sample after the last part
+    /// (with 1, the default, from the sample after the image, as offline). Until then the
+    /// previous classification stays in force. Bounds the cost of a step, not of a
+    /// classification. At most the `M − L` samples between images.
+    ///
+    /// # Errors
+    /// When `steps` is 0 or more than Stage I's hop.
+    pub fn spread_classifier(mut self, steps: usize) -> Result<Self> {
+        let hop = self.stage1.config().hop();
+        if steps == 0 || steps > hop {
+            return Err(ModelError::Config(format!(
+                "classifier_steps: expected 1..={hop} (the samples between two images), got {steps}"
+            )));
+        }
+        self.parts = if steps == 1 {
+            vec![usize::MAX]
+        } else {
+            self.stack.classifier.model().split(steps)
+        };
+        Ok(self)
+    }
+
+    /// The samples a classification is spread over.
+    pub fn classifier_steps(&self) -> usize {
+        self.parts.len()
+    }
+
+    /// Runs the next part of the classification under way; after the last one its level
+    /// is the one in force. A classifier failure leaves the choice unclassified, so the
+    /// fallback mean is used.
+    fn advance_pending(&mut self) {
+        let Some((run, done)) = self.pending.as_mut() else {
+            return;
+        };
+        let model = self.stack.classifier.model();
+        let end = self.parts[*done];
+        let advanced = costs::timed(Part::Classifier, || model.advance(run, end));
+        *done += 1;
+        if advanced.is_err() {
+            self.pending = None;
+            self.classified = None;
+        } else if *done == self.parts.len() {
+            let (run, _) = self.pending.take().expect("under way");
+            let classifier = &self.stack.classifier;
+            self.classified = costs::timed(Part::Classifier, || classifier.finish(run))
+                .ok()
+                .map(|c| predicted_level(&c));
+        }
+    }
+
+    /// Starts the classification of the image in `pending_image` (at once with one step).
+    fn start_classification(&mut self) {
+        // One under way still (only with more steps than samples between images) ends first.
+        while self.pending.is_some() {
+            self.advance_pending();
+        }
+        let (classifier, image) = (&self.stack.classifier, &self.pending_image);
+        if self.parts.len() == 1 {
+            self.classified = costs::timed(Part::Classifier, || classifier.confidences(image))
+                .ok()
+                .map(|c| predicted_level(&c));
+            return;
+        }
+        match costs::timed(Part::Classifier, || classifier.start(image)) {
+            Ok(run) => {
+                self.pending = Some((run, 0));
+                self.advance_pending();
+            }
+            Err(_) => self.classified = None,
+        }
     }
 
     /// The stack reduced to the one base model whose `selected_model` number is `number`:
@@ -131,47 +218,56 @@ impl StackForecaster {
     }
 
     /// How many classifications re-imaged the whole image span; the others streamed one
-    /// frame.
+    /// frame (the first one included, when the history was not rewritten before it).
     pub fn reimaged(&self) -> u64 {
         self.reimaged
     }
 
-    /// Stage I on the newest image span of the trusted history. When the history has moved
-    /// on by exactly one hop since the last classification and its older samples are the
-    /// ones Stage I was given then (no sample accepted back or replaced in between), only
-    /// the hop's new samples are pushed: one new frame is transformed instead of `c'`, and
-    /// the image is the same, bit for bit (`streamed_stage1_equals_reimaging`). Otherwise
-    /// the stream is reset and given the whole span.
+    /// Stage I on the newest image span of the trusted history (all of it while it is
+    /// shorter than a span). When the history has moved on by exactly one hop since Stage I
+    /// was last given samples and its older samples are the ones given then (no sample
+    /// accepted back or replaced in between), only the hop's new samples are pushed: one
+    /// new frame is transformed instead of `c'`, and the image is the same, bit for bit
+    /// (`streamed_stage1_equals_reimaging`). Otherwise the stream is reset and given the
+    /// whole span. Before the first image the frames are pushed as they complete, so the
+    /// first image too transforms one frame. Only a push that completes an image
+    /// classifies.
     fn classify(&mut self, history: &History, samples: u64) {
         let cfg = self.stage1.config();
         let (span, hop) = (cfg.image_span(), cfg.hop());
-        let finite = (0..span).all(|age| history.get(age).z.is_finite());
+        let n = span.min(samples as usize);
+        let finite = (0..n).all(|age| history.get(age).z.is_finite());
+        let fed = self.fed.len();
         let streams = finite
-            && self.fed.len() == span
+            && fed + hop >= n
             && samples.checked_sub(self.fed_at) == Some(hop as u64)
-            && (hop..span).all(|age| history.get(age).z.to_bits() == self.fed[span - 1 - (age - hop)].to_bits());
-        let pushed = if streams { hop } else { span };
+            && (hop..n).all(|age| history.get(age).z.to_bits() == self.fed[fed - 1 - (age - hop)].to_bits());
+        let pushed = if streams { hop } else { n };
         if !streams {
             self.stage1.reset();
+        }
+        if n == span && !streams {
             self.reimaged += 1;
         }
-        self.classified = None;
+        let mut imaged = false;
         for age in (0..pushed).rev() {
-            // Only the last push completes an image; a classifier failure leaves the choice
-            // unclassified, so the fallback mean is used.
+            // Only the last push of a whole span completes an image.
             let z = history.get(age).z;
-            if let Some(input) = self.stage1.push(z) {
-                self.classified = self
-                    .stack
-                    .classifier
-                    .confidences(&input.image)
-                    .ok()
-                    .map(|c| predicted_level(&c));
-            }
+            let stage1 = &mut self.stage1;
+            imaged = costs::timed(Part::Stage1, || stage1.push(z)).is_some();
+        }
+        if imaged {
+            let input = self.stage1.last().expect("an image was completed");
+            self.pending_image.clear();
+            self.pending_image.extend_from_slice(&input.image);
+            self.start_classification();
+        } else if n == span {
+            // A whole span that completes no image: not classified.
+            self.classified = None;
         }
         self.fed.clear();
         if finite {
-            self.fed.extend((0..span).rev().map(|age| history.get(age).z));
+            self.fed.extend((0..n).rev().map(|age| history.get(age).z));
             self.fed_at = samples;
         }
     }
@@ -187,7 +283,8 @@ impl WindowForecaster for StackForecaster {
     }
 
     fn predict(&mut self, window: &[f64]) -> f64 {
-        let run = |i: usize| self.stack.forecasters[i].1.predict(window).unwrap_or(f64::NAN);
+        let run =
+            |i: usize| costs::timed(Part::Forecast, || self.stack.forecasters[i].1.predict(window)).unwrap_or(f64::NAN);
         match self.selected() {
             Some(i) => run(i),
             None => self.fallback.iter().map(|&i| run(i)).sum::<f64>() / self.fallback.len() as f64,
@@ -197,8 +294,10 @@ impl WindowForecaster for StackForecaster {
     fn observe(&mut self, history: &History, samples: u64) {
         let cfg = self.stage1.config();
         let (span, m, hop) = (cfg.image_span() as u64, cfg.frame_len as u64, cfg.hop() as u64);
-        // Stage I's frame grid: a frame completes every M − L samples once M exist.
-        if samples >= span && (samples - m) % hop == 0 && history.len() as u64 >= span {
+        self.advance_pending();
+        // Stage I's frame grid: a frame completes every M − L samples once M exist, an
+        // image once a span does.
+        if samples >= m && (samples - m) % hop == 0 && history.len() as u64 >= span.min(samples) {
             self.classify(history, samples);
         }
     }
@@ -212,28 +311,65 @@ impl WindowForecaster for StackForecaster {
         }
     }
 
+    /// `[]` or `[level, confidence]`; while a classification is under way, `[level,
+    /// confidence, parts done, its image…]` with level 0 for none yet.
     fn export_state(&self) -> Vec<f64> {
-        match self.classified {
-            Some((level, confidence)) => vec![level as f64, confidence],
-            None => Vec::new(),
+        let (level, confidence) = self.classified.map_or((0.0, 0.0), |(l, c)| (l as f64, c));
+        match (&self.pending, self.classified) {
+            (Some((_, done)), _) => [level, confidence, *done as f64]
+                .into_iter()
+                .chain(self.pending_image.iter().map(|&x| f64::from(x)))
+                .collect(),
+            (None, Some(_)) => vec![level, confidence],
+            (None, None) => Vec::new(),
         }
     }
 
     fn import_state(&mut self, state: &[f64]) -> std::result::Result<(), ConfigError> {
+        let invalid = || ConfigError(format!("invalid Stage I state of {} values", state.len()));
+        let levels = self.assigned.len();
+        let classification = |level: f64, confidence: f64, none_allowed: bool| match (level, confidence) {
+            (l, c) if none_allowed && l == 0.0 && c == 0.0 => Ok(None),
+            (l, c) if l.fract() == 0.0 && l >= 1.0 && l as usize <= levels && (0.0..=1.0).contains(&c) => {
+                Ok(Some((l as usize, c)))
+            }
+            _ => Err(invalid()),
+        };
+        let cfg = self.stage1.config();
+        let image_len = cfg.channels * cfg.image_size * cfg.image_size;
+        let (classified, pending) = match *state {
+            [] => (None, None),
+            [level, confidence] => (classification(level, confidence, false)?, None),
+            [level, confidence, done, ref image @ ..] if image.len() == image_len => {
+                let steps = self.parts.len();
+                if !(done.fract() == 0.0 && done >= 1.0 && (done as usize) < steps)
+                    || !image.iter().all(|x| x.is_finite())
+                {
+                    return Err(invalid());
+                }
+                (classification(level, confidence, true)?, Some((done as usize, image)))
+            }
+            _ => return Err(invalid()),
+        };
         // The next classification re-images the whole span.
         self.fed.clear();
-        self.classified = match *state {
-            [] => None,
-            [level, confidence]
-                if level.fract() == 0.0
-                    && level >= 1.0
-                    && level as usize <= self.assigned.len()
-                    && (0.0..=1.0).contains(&confidence) =>
-            {
-                Some((level as usize, confidence))
+        self.classified = classified;
+        self.pending = None;
+        if let Some((done, image)) = pending {
+            // The parts done are run again now, so the rest complete as they would have.
+            self.pending_image.clear();
+            self.pending_image.extend(image.iter().map(|&x| x as f32));
+            let model = self.stack.classifier.model();
+            let restarted = self
+                .stack
+                .classifier
+                .start(&self.pending_image)
+                .and_then(|mut run| model.advance(&mut run, self.parts[done - 1]).map(|()| run));
+            match restarted {
+                Ok(run) => self.pending = Some((run, done)),
+                Err(_) => self.classified = None,
             }
-            _ => return Err(ConfigError(format!("invalid Stage I state {state:?}"))),
-        };
+        }
         Ok(())
     }
 }

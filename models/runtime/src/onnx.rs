@@ -1,5 +1,7 @@
 //! One ONNX model made runnable by tract, loaded once from bytes.
 
+use std::time::Instant;
+
 use tract_onnx::prelude::*;
 
 use crate::error::{tract_error, ModelError, Result};
@@ -80,6 +82,94 @@ impl OnnxModel {
         self.input_shape.iter().product()
     }
 
+    /// Where a run split into `parts` ends each part: indices into the plan's order of
+    /// evaluation, non-decreasing, `parts` of them, the last the plan's length. The parts
+    /// take about the same time: each node is timed here, the least of three runs on a
+    /// zero input (tract's count of multiply-adds misjudges small convolutions by a factor
+    /// of twenty). The cut points decide only how a run's cost is shared among the calls
+    /// of [`OnnxModel::advance`], never its result or the call that completes it.
+    pub fn split(&self, parts: usize) -> Vec<usize> {
+        let len = self.plan.order_without_consts().len();
+        let parts = parts.max(1);
+        let mut cost = vec![f64::INFINITY; len];
+        let zeros = vec![0.0; self.input_len()];
+        for _ in 0..3 {
+            let Ok(mut run) = self.start(&zeros) else { break };
+            for (i, c) in cost.iter_mut().enumerate() {
+                let t0 = Instant::now();
+                if self.advance(&mut run, i + 1).is_err() {
+                    break;
+                }
+                *c = c.min(t0.elapsed().as_secs_f64());
+            }
+        }
+        if cost.iter().any(|c| !c.is_finite()) {
+            cost.fill(1.0);
+        }
+        let total: f64 = cost.iter().sum();
+        let mut ends = Vec::with_capacity(parts);
+        let (mut i, mut sum) = (0, 0.0);
+        for k in 1..parts {
+            let due = total * k as f64 / parts as f64;
+            while i < len && sum + 0.5 * cost[i] < due {
+                sum += cost[i];
+                i += 1;
+            }
+            ends.push(i);
+        }
+        ends.push(len);
+        ends
+    }
+
+    /// Starts a run on `input` (as [`OnnxModel::run`] takes it) that [`OnnxModel::advance`]
+    /// carries on part by part and [`OnnxModel::finish`] ends: the outputs equal `run`'s,
+    /// bit for bit.
+    ///
+    /// # Errors
+    /// As [`OnnxModel::run`].
+    pub fn start(&self, input: &[f32]) -> Result<PartialRun> {
+        if input.len() != self.input_len() {
+            return Err(ModelError::Shape {
+                what: format!("the input of {}", self.name),
+                expected: self.input_shape.clone(),
+                found: vec![input.len()],
+            });
+        }
+        let fail = |e| tract_error(&format!("model {}", self.name), e);
+        let tensor = Tensor::from_shape(&self.input_shape, input).map_err(fail)?;
+        let state = TypedSimpleState::new_from_inputs(&self.plan, tvec!(tensor.into_tvalue())).map_err(fail)?;
+        Ok(PartialRun { state, done: 0 })
+    }
+
+    /// Evaluates the plan's nodes from where `run` stands up to `end` (an index of
+    /// [`OnnxModel::split`]).
+    ///
+    /// # Errors
+    /// When tract fails.
+    pub fn advance(&self, run: &mut PartialRun, end: usize) -> Result<()> {
+        let order = self.plan.order_without_consts();
+        let end = end.min(order.len());
+        while run.done < end {
+            run.state
+                .compute_one(order[run.done])
+                .map_err(|e| tract_error(&format!("model {}", self.name), e))?;
+            run.done += 1;
+        }
+        Ok(())
+    }
+
+    /// The outputs of a run, after evaluating whatever nodes are left.
+    ///
+    /// # Errors
+    /// When tract fails.
+    pub fn finish(&self, mut run: PartialRun) -> Result<Vec<f32>> {
+        self.advance(&mut run, usize::MAX)?;
+        let fail = |e| tract_error(&format!("model {}", self.name), e);
+        let outputs = run.state.outputs().map_err(fail)?;
+        let view = outputs[0].to_plain_array_view::<f32>().map_err(fail)?;
+        Ok(view.iter().copied().collect())
+    }
+
     /// Runs the model on one input laid out in the input shape's row-major order.
     ///
     /// # Errors
@@ -98,5 +188,27 @@ impl OnnxModel {
         let outputs = self.plan.run(tvec!(tensor.into_tvalue())).map_err(fail)?;
         let view = outputs[0].to_plain_array_view::<f32>().map_err(fail)?;
         Ok(view.iter().copied().collect())
+    }
+}
+
+/// A run of an [`OnnxModel`] carried out over several calls ([`OnnxModel::start`]).
+pub struct PartialRun {
+    state: TypedSimpleState,
+    /// Nodes of the plan's order evaluated so far.
+    done: usize,
+}
+
+impl std::fmt::Debug for PartialRun {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PartialRun")
+            .field("done", &self.done)
+            .finish_non_exhaustive()
+    }
+}
+
+impl PartialRun {
+    /// Nodes evaluated so far.
+    pub fn done(&self) -> usize {
+        self.done
     }
 }

@@ -182,8 +182,9 @@ fn the_faithful_online_stack_reproduces_its_reported_stacked_rmse() {
 fn streamed_stage1_equals_reimaging() {
     // One forecaster observes every sample of tones turning into noise, as in the loop:
     // between classifications the history moves on by one hop and Stage I streams one
-    // frame. At each classification a fresh forecaster re-images the whole span of the same
-    // history; the two agree bit for bit. A rewritten sample (as when an alarm's samples are
+    // frame, and before the first image each frame is pushed as it completes. At each
+    // classification a fresh forecaster re-images the whole span of the same history; the
+    // two agree bit for bit. A rewritten sample (as when an alarm's samples are
     // accepted back) makes the streaming one re-image too.
     let stack = stack();
     let mut streamed = StackForecaster::new(Arc::clone(&stack)).unwrap();
@@ -220,6 +221,89 @@ fn streamed_stage1_equals_reimaging() {
     }
     assert_eq!(classifications, (n - span) / 6 + 1);
     assert!(levels.len() >= 2, "the series should reach two levels, got {levels:?}");
-    // The first image, and the one after the rewritten sample.
-    assert_eq!(streamed.reimaged(), 2);
+    // Only the image after the rewritten sample: before the first image the frames were
+    // pushed as they completed, so the first one streamed its last frame too.
+    assert_eq!(streamed.reimaged(), 1);
+}
+
+#[test]
+fn a_classifier_run_in_parts_equals_the_whole_run() {
+    let stack = stack();
+    let (classifier, model) = (&stack.classifier, stack.classifier.model());
+    let image: Vec<f32> = (0..model.input_len()).map(|i| (i * 37 % 256) as f32).collect();
+    let whole: Vec<u64> = classifier
+        .confidences(&image)
+        .unwrap()
+        .iter()
+        .map(|c| c.to_bits())
+        .collect();
+    for steps in 1..=6 {
+        let ends = model.split(steps);
+        assert_eq!(ends.len(), steps);
+        assert!(ends.windows(2).all(|w| w[0] <= w[1]), "{ends:?}");
+        let mut run = classifier.start(&image).unwrap();
+        for &end in &ends {
+            model.advance(&mut run, end).unwrap();
+            assert_eq!(run.done(), end);
+        }
+        let parts: Vec<u64> = classifier.finish(run).unwrap().iter().map(|c| c.to_bits()).collect();
+        assert_eq!(parts, whole, "{steps} parts");
+    }
+}
+
+#[test]
+fn a_spread_classification_applies_after_its_last_part_and_survives_a_state_round_trip() {
+    // Tones, then noise: the level changes. With the classifier spread over three samples,
+    // each choice is the one-step forecaster's of two samples before, bit for bit; a state
+    // taken while a classification is under way continues as the original does.
+    let stack = stack();
+    let mut once = StackForecaster::new(Arc::clone(&stack)).unwrap();
+    let spread = |s| StackForecaster::new(Arc::clone(&stack)).unwrap().spread_classifier(s);
+    assert!(
+        spread(0).is_err() && spread(7).is_err(),
+        "1..=6, the samples between images"
+    );
+    let mut three = spread(3).unwrap();
+    assert_eq!(three.classifier_steps(), 3);
+    let span = three.history_needed();
+    let series: Vec<f64> = tones(span + 30).chain(noise(span)).collect();
+    let mut h = History::with_capacity(250);
+    let (mut choices, mut restored, mut levels) = (Vec::new(), None::<StackForecaster>, Vec::new());
+    let key = |c: fdi_pipeline::estimator::ForecastChoice| (c.level, c.confidence.to_bits(), c.model);
+    for (k, &z) in series.iter().enumerate() {
+        h.push(trusted(z));
+        let samples = k as u64 + 1;
+        once.observe(&h, samples);
+        three.observe(&h, samples);
+        choices.push(key(once.choice()));
+        if k >= 2 {
+            assert_eq!(key(three.choice()), choices[k - 2], "sample {samples}");
+        }
+        if let Some(r) = restored.as_mut() {
+            r.observe(&h, samples);
+            assert_eq!(key(r.choice()), key(three.choice()), "restored, sample {samples}");
+        }
+        if samples == span as u64 + 30 {
+            // At the image of this sample: one part done of three.
+            let state = three.export_state();
+            assert_eq!(state.len(), 3 + stack.classifier.model().input_len());
+            assert_eq!(state[2], 1.0);
+            let mut r = spread(3).unwrap();
+            r.import_state(&state).unwrap();
+            assert_eq!(key(r.choice()), key(three.choice()));
+            let mut bad = state.clone();
+            bad[2] = 3.0;
+            assert!(
+                spread(3).unwrap().import_state(&bad).is_err(),
+                "all parts done is no state"
+            );
+            assert!(StackForecaster::new(Arc::clone(&stack))
+                .unwrap()
+                .import_state(&state)
+                .is_err());
+            restored = Some(r);
+        }
+        levels.push(three.choice().level);
+    }
+    assert!(levels.contains(&1) && levels.contains(&3), "{levels:?}");
 }

@@ -820,7 +820,13 @@ impl Mitigator {
             // The envelope's "moving on" hypothesis, whatever forecaster runs free.
             gate.slope = self.trend_slope(leaked);
         }
-        let chained = self.predict_replacing(leaked, u);
+        // Nothing leaked: the chain is the prediction already made (with a plugged-in
+        // forecaster, one inference less at the alarm's first sample).
+        let chained = if leaked == 0 {
+            prediction
+        } else {
+            self.predict_replacing(leaked, u)
+        };
         let prediction = if self.line_free_run() {
             self.last_output_before(leaked) + (leaked + 1) as f64 * gate.slope
         } else {
