@@ -128,16 +128,9 @@ impl OnnxModel {
     /// # Errors
     /// As [`OnnxModel::run`].
     pub fn start(&self, input: &[f32]) -> Result<PartialRun> {
-        if input.len() != self.input_len() {
-            return Err(ModelError::Shape {
-                what: format!("the input of {}", self.name),
-                expected: self.input_shape.clone(),
-                found: vec![input.len()],
-            });
-        }
-        let fail = |e| tract_error(&format!("model {}", self.name), e);
-        let tensor = Tensor::from_shape(&self.input_shape, input).map_err(fail)?;
-        let state = TypedSimpleState::new_from_inputs(&self.plan, tvec!(tensor.into_tvalue())).map_err(fail)?;
+        let tensor = self.tensor(input)?;
+        let state =
+            TypedSimpleState::new_from_inputs(&self.plan, tvec!(tensor.into_tvalue())).map_err(|e| self.fail(e))?;
         Ok(PartialRun { state, done: 0 })
     }
 
@@ -150,9 +143,7 @@ impl OnnxModel {
         let order = self.plan.order_without_consts();
         let end = end.min(order.len());
         while run.done < end {
-            run.state
-                .compute_one(order[run.done])
-                .map_err(|e| tract_error(&format!("model {}", self.name), e))?;
+            run.state.compute_one(order[run.done]).map_err(|e| self.fail(e))?;
             run.done += 1;
         }
         Ok(())
@@ -164,10 +155,8 @@ impl OnnxModel {
     /// When tract fails.
     pub fn finish(&self, mut run: PartialRun) -> Result<Vec<f32>> {
         self.advance(&mut run, usize::MAX)?;
-        let fail = |e| tract_error(&format!("model {}", self.name), e);
-        let outputs = run.state.outputs().map_err(fail)?;
-        let view = outputs[0].to_plain_array_view::<f32>().map_err(fail)?;
-        Ok(view.iter().copied().collect())
+        let outputs = run.state.outputs().map_err(|e| self.fail(e))?;
+        self.output(&outputs)
     }
 
     /// Runs the model on one input laid out in the input shape's row-major order.
@@ -175,6 +164,13 @@ impl OnnxModel {
     /// # Errors
     /// When `input.len()` differs from the input shape's element count, or tract fails.
     pub fn run(&self, input: &[f32]) -> Result<Vec<f32>> {
+        let tensor = self.tensor(input)?;
+        let outputs = self.plan.run(tvec!(tensor.into_tvalue())).map_err(|e| self.fail(e))?;
+        self.output(&outputs)
+    }
+
+    /// The input as a tensor of the input shape, after checking its length.
+    fn tensor(&self, input: &[f32]) -> Result<Tensor> {
         if input.len() != self.input_len() {
             return Err(ModelError::Shape {
                 what: format!("the input of {}", self.name),
@@ -182,12 +178,18 @@ impl OnnxModel {
                 found: vec![input.len()],
             });
         }
-        // The error text is only formatted on failure: a call allocates nothing for it.
-        let fail = |e| tract_error(&format!("model {}", self.name), e);
-        let tensor = Tensor::from_shape(&self.input_shape, input).map_err(fail)?;
-        let outputs = self.plan.run(tvec!(tensor.into_tvalue())).map_err(fail)?;
-        let view = outputs[0].to_plain_array_view::<f32>().map_err(fail)?;
+        Tensor::from_shape(&self.input_shape, input).map_err(|e| self.fail(e))
+    }
+
+    fn output(&self, outputs: &[TValue]) -> Result<Vec<f32>> {
+        let view = outputs[0].to_plain_array_view::<f32>().map_err(|e| self.fail(e))?;
         Ok(view.iter().copied().collect())
+    }
+
+    /// A tract error with the model's name (formatted only on failure: a call allocates
+    /// nothing for it).
+    fn fail(&self, e: impl std::fmt::Debug) -> ModelError {
+        tract_error(&format!("model {}", self.name), e)
     }
 }
 
