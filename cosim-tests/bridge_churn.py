@@ -4,7 +4,10 @@ stream. Prints, every few cycles, the bridge's resident memory and its counters,
 what an eviction leaves behind shows.
 
 Usage: python cosim-tests/bridge_churn.py [--cycles 40] [--streams 100] [--unique]
-(--unique: new robot names every cycle; default: the same N names come back)
+    [--session-per-cycle]
+(--unique: new robot names every cycle; default: the same N names come back;
+--session-per-cycle: each cycle's robots put from a zenoh session of their own, closed when
+they leave, as robots that shut down do; default: one session plays every robot)
 """
 
 import argparse
@@ -30,6 +33,7 @@ def main():
     ap.add_argument("--cycles", type=int, default=40)
     ap.add_argument("--streams", type=int, default=100)
     ap.add_argument("--unique", action="store_true")
+    ap.add_argument("--session-per-cycle", action="store_true")
     a = ap.parse_args()
     print("| cycles | streams evicted | bridge RSS [MiB] | received | published | dropped |")
     print("|---:|---:|---:|---:|---:|---:|")
@@ -39,13 +43,16 @@ def main():
         try:
             for cycle in range(a.cycles):
                 names = [f"c{cycle}_{i}" if a.unique else f"c{i}" for i in range(a.streams)]
-                tokens = [z.liveliness().declare_token(f"robot/{n}/alive") for n in names]
+                robots = session([b.endpoint]) if a.session_per_cycle else z
+                tokens = [robots.liveliness().declare_token(f"robot/{n}/alive") for n in names]
                 for k in range(30):
                     for n in names:
-                        z.put(f"robot/{n}/pose/measured", measurement(k, 0.05 * k, 0.01 * k))
+                        robots.put(f"robot/{n}/pose/measured", measurement(k, 0.05 * k, 0.01 * k))
                 wait_until(lambda: b.stats(z)["streams"] == a.streams, timeout=10)
                 for t in tokens:
                     t.undeclare()
+                if a.session_per_cycle:
+                    robots.close()
                 wait_until(lambda: b.stats(z)["evicted"] == (cycle + 1) * a.streams, timeout=10)
                 if cycle % 5 == 4 or cycle == a.cycles - 1:
                     s = b.stats(z)

@@ -171,6 +171,32 @@ def test_a_publisher_whose_liveliness_ends_is_evicted(bridge):
         z.close()
 
 
+def test_robots_that_shut_down_with_samples_in_flight_have_every_sample_processed(bridge):
+    # Robots that put and shut down at once (their session closes, their liveliness with
+    # it): the eviction overtakes samples still queued, which are processed all the same.
+    # A sample that arrives after its stream's eviction starts a new one, evicted when silent.
+    b = bridge({"queue_depth": 1000, "stale_after": 0.2, "evict_after": 0.5})
+    z = session([b.endpoint])
+    try:
+        for cycle in range(3):
+            robots = session([b.endpoint])
+            names = [f"robot/s{cycle}_{i}" for i in range(100)]
+            tokens = [robots.liveliness().declare_token(f"{n}/alive") for n in names]
+            for k in range(30):
+                for n in names:
+                    robots.put(f"{n}/pose/measured", measurement(k, 0.05 * k, 0.01 * k))
+            assert wait_until(lambda: b.stats(z)["streams"] >= 100, timeout=10)
+            del tokens
+            robots.close()
+            assert wait_until(lambda: b.stats(z)["evicted"] >= 100 * (cycle + 1), timeout=10)
+            assert wait_until(lambda: b.stats(z)["streams"] == 0, timeout=10)
+        t = b.stats(z)["totals"]
+        # What a closing session had not sent is not received; what was received is published.
+        assert t["received"] > 8000 and (t["published"], t["dropped"]) == (t["received"], 0), t
+    finally:
+        z.close()
+
+
 def test_the_bridge_reconnects_after_the_router_restarts_and_counts_what_it_missed(bridge, tmp_path):
     from bridge_peer import ROOT, free_port
     import subprocess

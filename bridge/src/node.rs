@@ -117,6 +117,9 @@ pub struct Stream {
     /// The last published status and alarm, for the counters' report.
     status: AtomicI32,
     alarm: AtomicBool,
+    /// Evicted and its counters moved to the retired ones: a sample still queued on it is
+    /// counted as dropped there.
+    retired: AtomicBool,
 }
 
 enum Job {
@@ -209,6 +212,7 @@ impl Shared {
             counters: Counters::default(),
             status: AtomicI32::new(-1),
             alarm: AtomicBool::new(false),
+            retired: AtomicBool::new(false),
         });
         map.insert(s.id.clone(), s.clone());
         s
@@ -320,17 +324,48 @@ impl Shared {
     /// On the stream's worker: the samples still queued are processed, the state is
     /// dropped, and the counters move to the retired ones once nothing can change them.
     fn finish(&self, states: &mut HashMap<Arc<str>, StreamState>, s: &Arc<Stream>) {
-        if let Some(st) = states.get_mut(&s.id).filter(|st| Arc::ptr_eq(&st.shared, s)) {
-            let items: Vec<Input> = s.queue.lock().expect("stream queue").drain(..).collect();
-            for input in items {
-                self.process(st, input);
-            }
+        let items: Vec<Input> = s.queue.lock().expect("stream queue").drain(..).collect();
+        if states.get(&s.id).is_some_and(|st| !Arc::ptr_eq(&st.shared, s)) {
+            // The stream came back on this worker already: the old one's last samples go.
+            s.counters.dropped.fetch_add(items.len() as u64, Ordering::Relaxed);
+        } else {
+            self.run_queued(states, s, items);
+        }
+        if states.get(&s.id).is_some_and(|st| Arc::ptr_eq(&st.shared, s)) {
             if let Some(st) = states.remove(&s.id) {
                 self.retire(st);
             }
         }
+        s.retired.store(true, Ordering::Release);
         self.retired.add(&s.counters.values());
         inc(&self.evicted);
+    }
+
+    /// Feeds `items` of stream `s` to its filter, creating its state at the first of them
+    /// (a stream evicted and back drops its old state first).
+    fn run_queued(&self, states: &mut HashMap<Arc<str>, StreamState>, s: &Arc<Stream>, items: Vec<Input>) {
+        let Some(first) = items.first() else {
+            return;
+        };
+        if states.get(&s.id).is_some_and(|st| !Arc::ptr_eq(&st.shared, s)) {
+            if let Some(old) = states.remove(&s.id) {
+                self.retire(old);
+            }
+        }
+        let st = match states.get_mut(&s.id) {
+            Some(st) => st,
+            None => match self.new_state(s, first.arrived) {
+                Ok(st) => states.entry(s.id.clone()).insert_entry(st).into_mut(),
+                Err(e) => {
+                    eprintln!("fdi-bridge: stream {}: {e}", s.id);
+                    s.counters.dropped.fetch_add(items.len() as u64, Ordering::Relaxed);
+                    return;
+                }
+            },
+        };
+        for input in items {
+            self.process(st, input);
+        }
     }
 
     /// The counters as JSON: totals and per stream.
@@ -611,38 +646,15 @@ impl Shared {
                     if items.is_empty() {
                         continue;
                     }
-                    let current = self
-                        .streams
-                        .lock()
-                        .expect("stream map")
-                        .get(&s.id)
-                        .is_some_and(|m| Arc::ptr_eq(m, &s));
-                    if !current {
-                        // Came in as the stream was evicted and after its state was dropped:
-                        // counted as dropped, so that the totals still add up.
+                    if s.retired.load(Ordering::Acquire) {
+                        // Came in after the stream's eviction was finished: counted as
+                        // dropped among the retired, so that the totals still add up.
                         self.retired.dropped.fetch_add(items.len() as u64, Ordering::Relaxed);
                         continue;
                     }
-                    if states.get(&s.id).is_some_and(|st| !Arc::ptr_eq(&st.shared, &s)) {
-                        // A stream evicted and back: its old state goes first.
-                        if let Some(old) = states.remove(&s.id) {
-                            self.retire(old);
-                        }
-                    }
-                    let st = match states.get_mut(&s.id) {
-                        Some(st) => st,
-                        None => match self.new_state(&s, items[0].arrived) {
-                            Ok(st) => states.entry(s.id.clone()).insert_entry(st).into_mut(),
-                            Err(e) => {
-                                eprintln!("fdi-bridge: stream {}: {e}", s.id);
-                                s.counters.dropped.fetch_add(items.len() as u64, Ordering::Relaxed);
-                                continue;
-                            }
-                        },
-                    };
-                    for input in items {
-                        self.process(st, input);
-                    }
+                    // Also a stream evicted but not yet finished: its eviction, queued
+                    // behind, drops the state after these samples.
+                    self.run_queued(&mut states, &s, items);
                 }
                 Ok(Job::Evict(s)) => self.finish(&mut states, &s),
                 Err(RecvTimeoutError::Timeout) => {}
