@@ -1,9 +1,9 @@
 //! The bridge under load (issue 10, item 6): `cargo bench -p fdi-bridge --bench streams`
-//! [`-- --streams 100,500,1000 --seconds 10 --saturate 5`].
+//! [`-- --streams 100,500,1000 --seconds 10 --saturate 5 --slots 10`].
 //!
 //! Starts `fdi-bridge` (the release binary) on a loopback port, publishes N sequenced
-//! streams at 20 Hz from one zenoh session (spread over ten instants 5 ms apart in each
-//! period) and receives the corrected samples in the same
+//! streams at 20 Hz from one zenoh session (spread over `--slots` instants of each period,
+//! by default ten, 5 ms apart) and receives the corrected samples in the same
 //! session. The time field of each measurement is the send instant, which comes back in
 //! the corrected sample, so each latency is measured on one clock: from the robot's put to
 //! the corrected sample received. The first 2 s (each stream's first sample creates its
@@ -23,7 +23,8 @@ use fdi_bridge::payload;
 use zenoh::Wait;
 
 const TS: f64 = 0.05;
-/// Instants per sample period over which the paced streams are spread (5 ms apart).
+/// Instants per sample period over which the paced streams are spread by default (5 ms
+/// apart); `--slots N` changes it.
 const SLOTS: usize = 10;
 /// Samples per stream (2 s at 20 Hz) before the measurement starts: the bridge creates
 /// each stream's filter and declares its keys on its first sample.
@@ -33,6 +34,7 @@ struct Args {
     streams: Vec<usize>,
     seconds: f64,
     saturate: f64,
+    slots: usize,
 }
 
 fn args() -> Args {
@@ -40,6 +42,7 @@ fn args() -> Args {
         streams: vec![100, 500, 1000, 2000],
         seconds: 10.0,
         saturate: 5.0,
+        slots: SLOTS,
     };
     let argv: Vec<String> = std::env::args().skip(1).collect();
     let mut i = 0;
@@ -54,6 +57,7 @@ fn args() -> Args {
             }
             "--seconds" => a.seconds = value.parse().expect("--seconds S"),
             "--saturate" => a.saturate = value.parse().expect("--saturate S"),
+            "--slots" => a.slots = value.parse().ok().filter(|&n| n > 0).expect("--slots N (N >= 1)"),
             _ => {
                 i += 1;
                 continue;
@@ -172,7 +176,7 @@ fn stats(z: &zenoh::Session) -> serde_json::Value {
 }
 
 /// N streams at 20 Hz for `seconds` (rate = None), or as fast as possible.
-fn run(dir: &std::path::Path, streams: usize, seconds: f64, paced: bool) -> Run {
+fn run(dir: &std::path::Path, streams: usize, seconds: f64, paced: Option<usize>) -> Run {
     let bridge = BridgeProcess::start(dir);
     let z = session(&bridge.endpoint);
     let start = Instant::now();
@@ -212,9 +216,9 @@ fn run(dir: &std::path::Path, streams: usize, seconds: f64, paced: bool) -> Run 
     let mut sent = 0u64;
     let mut k = 0u64;
     let mut measuring = false;
-    // Paced: the streams are spread over `SLOTS` instants of each sample period, as robots
+    // Paced: the streams are spread over `slots` instants of each sample period, as robots
     // that are not synchronised with each other would be.
-    let slots = if paced { SLOTS } else { 1 };
+    let slots = paced.unwrap_or(1);
     while start_of_run.elapsed().as_secs_f64() < seconds {
         if !measuring && k == WARMUP_SAMPLES {
             measuring = true;
@@ -223,7 +227,7 @@ fn run(dir: &std::path::Path, streams: usize, seconds: f64, paced: bool) -> Run 
             t0 = Instant::now();
         }
         for slot in 0..slots {
-            if paced {
+            if paced.is_some() {
                 let at = start_of_run + Duration::from_secs_f64((k as f64 + slot as f64 / slots as f64) * TS);
                 std::thread::sleep(at.saturating_duration_since(Instant::now()));
             }
@@ -272,10 +276,10 @@ fn main() {
     let mut runs: Vec<(Run, bool)> = a
         .streams
         .iter()
-        .map(|&n| (run(&dir, n, a.seconds, true), true))
+        .map(|&n| (run(&dir, n, a.seconds, Some(a.slots)), true))
         .collect();
     if a.saturate > 0.0 {
-        runs.push((run(&dir, 1000, a.saturate, false), false));
+        runs.push((run(&dir, 1000, a.saturate, None), false));
     }
     for (r, paced) in &runs {
         let t = &r.stats["totals"];
