@@ -159,14 +159,17 @@ def drive(slave, vr_in, values, t0=0.0, h=0.05):
 
 
 @pytest.mark.parametrize("serialize", [False, True])
-@pytest.mark.parametrize("forecaster", [0, 1])  # least_squares, learned_stack
-def test_fmu_state_round_trip_is_exact(raw, serialize, forecaster):
+# least_squares, learned_stack; the stack's state taken before its first image (100
+# samples) and while the image's classification is under way (its first of three parts
+# ran at sample 102)
+@pytest.mark.parametrize("forecaster,taken", [(0, 100), (1, 100), (1, 102)])
+def test_fmu_state_round_trip_is_exact(raw, serialize, forecaster, taken):
     m = raw("FdiMitigation").instantiate().initialize(parameters={"forecaster": forecaster})
     y, yc, level = m.vr["y_measured"], m.vr["y_corrected"], m.vr["complexity_level"]
     rng = np.random.default_rng(0)
     signal = np.cumsum(rng.standard_normal(200)) * 0.05
     signal[150:170] += 3.0  # an attack inside the compared stretch
-    drive(m.slave, y, signal[:100])
+    drive(m.slave, y, signal[:taken])
     state = m.slave.getFMUstate()
     if serialize:
         blob = m.slave.serializeFMUstate(state)
@@ -175,7 +178,7 @@ def test_fmu_state_round_trip_is_exact(raw, serialize, forecaster):
 
     def rest():
         out = []
-        for k, v in enumerate(signal[100:], start=100):
+        for k, v in enumerate(signal[taken:], start=taken):
             m.slave.setReal([y], [v])
             out.append((m.slave.getReal([yc])[0], m.slave.getInteger([level])[0]))
             m.slave.doStep(k * 0.05, 0.05)
@@ -183,7 +186,7 @@ def test_fmu_state_round_trip_is_exact(raw, serialize, forecaster):
 
     first = rest()
     m.slave.setFMUstate(state)
-    assert m.slave.getReal([0]) == [pytest.approx(100 * 0.05)]
+    assert m.slave.getReal([0]) == [pytest.approx(taken * 0.05)]
     second = rest()
     assert first == second
     # The stack classifies from sample 102 on, inside the compared stretch.
