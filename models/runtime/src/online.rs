@@ -147,22 +147,18 @@ impl StackForecaster {
     /// is the one in force. A classifier failure leaves the choice unclassified, so the
     /// fallback mean is used.
     fn advance_pending(&mut self) {
-        let Some((run, done)) = self.pending.as_mut() else {
+        let Some((mut run, done)) = self.pending.take() else {
             return;
         };
-        let model = self.stack.classifier.model();
-        let end = self.parts[*done];
-        let advanced = costs::timed(Part::Classifier, || model.advance(run, end));
-        *done += 1;
-        if advanced.is_err() {
-            self.pending = None;
+        let (classifier, end) = (&self.stack.classifier, self.parts[done]);
+        if costs::timed(Part::Classifier, || classifier.model().advance(&mut run, end)).is_err() {
             self.classified = None;
-        } else if *done == self.parts.len() {
-            let (run, _) = self.pending.take().expect("under way");
-            let classifier = &self.stack.classifier;
+        } else if done + 1 == self.parts.len() {
             self.classified = costs::timed(Part::Classifier, || classifier.finish(run))
                 .ok()
                 .map(|c| predicted_level(&c));
+        } else {
+            self.pending = Some((run, done + 1));
         }
     }
 
@@ -256,14 +252,15 @@ impl StackForecaster {
             let stage1 = &mut self.stage1;
             imaged = costs::timed(Part::Stage1, || stage1.push(z)).is_some();
         }
-        if imaged {
-            let input = self.stage1.last().expect("an image was completed");
-            self.pending_image.clear();
-            self.pending_image.extend_from_slice(&input.image);
-            self.start_classification();
-        } else if n == span {
+        match self.stage1.last().filter(|_| imaged) {
+            Some(input) => {
+                self.pending_image.clear();
+                self.pending_image.extend_from_slice(&input.image);
+                self.start_classification();
+            }
             // A whole span that completes no image: not classified.
-            self.classified = None;
+            None if n == span => self.classified = None,
+            None => {}
         }
         self.fed.clear();
         if finite {
