@@ -41,7 +41,11 @@ def run(forecaster: int, models: Path, out: Path, full: bool) -> Path:
     if not full:
         cmd.append("--smoke")
     print("$", " ".join(cmd), file=sys.stderr, flush=True)
-    subprocess.run(cmd, cwd=REPO, check=True, stdout=subprocess.DEVNULL)
+    out = subprocess.run(cmd, cwd=REPO, check=True, stdout=subprocess.PIPE, text=True).stdout
+    # The campaign's own last line says how long the runs took.
+    timing = [line for line in out.splitlines() if line.startswith("campaign (")]
+    if timing:
+        print(timing[-1], file=sys.stderr, flush=True)
     return folder
 
 
