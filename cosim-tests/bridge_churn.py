@@ -35,8 +35,8 @@ def main():
     ap.add_argument("--unique", action="store_true")
     ap.add_argument("--session-per-cycle", action="store_true")
     a = ap.parse_args()
-    print("| cycles | streams evicted | bridge RSS [MiB] | received | published | dropped |")
-    print("|---:|---:|---:|---:|---:|---:|")
+    print("| cycles | streams evicted | bridge RSS [MiB] | received | published | dropped | late |")
+    print("|---:|---:|---:|---:|---:|---:|---:|")
     with tempfile.TemporaryDirectory() as d:
         b = BridgeProcess(d, {"name": "churn", "queue_depth": 1000})
         z = session([b.endpoint])
@@ -57,7 +57,7 @@ def main():
                 if cycle % 5 == 4 or cycle == a.cycles - 1:
                     s = b.stats(z)
                     t = s["totals"]
-                    print(f"| {cycle + 1} | {s['evicted']} | {rss_kib(b.proc.pid) / 1024:.1f} | {t['received']} | {t['published']} | {t['dropped']} |", flush=True)
+                    print(f"| {cycle + 1} | {s['evicted']} | {rss_kib(b.proc.pid) / 1024:.1f} | {t['received']} | {t['published']} | {t['dropped']} | {t['late']} |", flush=True)
         finally:
             z.close()
             b.stop()

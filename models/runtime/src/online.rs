@@ -115,7 +115,7 @@ impl StackForecaster {
     }
 
     /// Spreads each classification over `steps` samples: the classifier's plan is cut into
-    /// `steps` parts of about equal arithmetic, one run at each sample from the one that
+    /// `steps` parts of about equal time, one run at each sample from the one that
     /// completes the image, and the level found applies from the sample after the last part
     /// (with 1, the default, from the sample after the image, as offline). Until then the
     /// previous classification stays in force. Bounds the cost of a step, not of a
@@ -133,7 +133,7 @@ impl StackForecaster {
         self.parts = if steps == 1 {
             vec![usize::MAX]
         } else {
-            self.stack.classifier.model().split(steps)
+            self.stack.classifier_split(steps)
         };
         Ok(self)
     }

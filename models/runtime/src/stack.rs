@@ -1,8 +1,10 @@
 //! The whole stack as the FMU holds it: config read and checked, every file verified
 //! against its sha256 ([`ModelFiles`]), every model made runnable once ([`ModelStack`]).
 
+use std::collections::BTreeMap;
 use std::io::Read;
 use std::path::{Component, Path};
+use std::sync::Mutex;
 
 use sha2::{Digest, Sha256};
 
@@ -19,6 +21,9 @@ pub struct ModelStack {
     pub classifier: Classifier,
     /// In the config's order.
     pub forecasters: Vec<(String, Forecaster)>,
+    /// The classifier's plan cut into parts, per number of parts, timed once for every
+    /// filter built on the stack ([`ModelStack::classifier_split`]).
+    splits: Mutex<BTreeMap<usize, Vec<usize>>>,
 }
 
 pub fn sha256_hex(bytes: &[u8]) -> String {
@@ -151,7 +156,19 @@ impl ModelStack {
             config,
             classifier,
             forecasters,
+            splits: Mutex::new(BTreeMap::new()),
         })
+    }
+
+    /// [`crate::OnnxModel::split`] of the classifier into `parts`, timed at the first call
+    /// for that number only: a filter built later (an FMU reset, a new stream of the
+    /// bridge) takes the same cut points without running the classifier again.
+    pub fn classifier_split(&self, parts: usize) -> Vec<usize> {
+        let mut splits = self.splits.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        splits
+            .entry(parts)
+            .or_insert_with(|| self.classifier.model().split(parts))
+            .clone()
     }
 }
 
