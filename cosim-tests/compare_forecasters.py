@@ -31,7 +31,17 @@ REPO = Path(__file__).resolve().parents[1]
 ACTED_ON = ("chirp", "noise")
 NAMES = {0: "least_squares (line free run)", 1: "learned_stack (eq 3.13)", 2: "GRU", 3: "LSTM",
          4: "CNN-LSTM", 5: "ResNet-50-LSTM", 6: "Xception-LSTM", 7: "AR(p) on the window",
-         8: "persistence"}
+         8: "persistence", 9: "straight line of the newest 20 (base model alone)"}
+NUMBERS = {"gru": 2, "lstm": 3, "cnn_lstm": 4, "resnet50_lstm": 5, "xception_lstm": 6, "ar": 7, "persistence": 8,
+           "line": 9}
+
+
+def set_forecasters(models: Path) -> list:
+    """0, 1 and the base models the set in `models` carries."""
+    import json
+
+    names = [f["name"] for f in json.loads((models / "selection.json").read_text())["forecasters"]]
+    return [0, 1] + sorted(NUMBERS[n] for n in names)
 
 
 def run(forecaster: int, models: Path, out: Path, full: bool) -> Path:
@@ -103,11 +113,13 @@ def main():
     p.add_argument("--models", type=Path, default=REPO / "models" / "plant",
                    help="folder with selection.json (default: the FMU's set, models/plant)")
     p.add_argument("--label", default=None, help="name of the model set in the table")
-    p.add_argument("--forecasters", type=int, nargs="*", default=list(NAMES))
+    p.add_argument("--forecasters", type=int, nargs="*", default=None,
+                   help="default: 0, 1 and every base model of the set")
     p.add_argument("--out", type=Path, default=None, help="default out/forecasters/LABEL")
     p.add_argument("--table-only", action="store_true", help="the table from the runs already in --out")
     a = p.parse_args()
     label = a.label or a.models.resolve().name
+    a.forecasters = a.forecasters if a.forecasters is not None else set_forecasters(a.models)
     out = a.out or REPO / "out" / "forecasters" / label
     results = {k: figures(out / str(k) if a.table_only else run(k, a.models.resolve(), out, a.full))
                for k in a.forecasters}

@@ -39,6 +39,7 @@ FORECASTERS = {
     "Xception-LSTM": 6,
     "AR(1) on the window": 7,
     "persistence": 8,
+    "straight line of the newest 20": 9,
 }
 
 

@@ -159,10 +159,10 @@ def drive(slave, vr_in, values, t0=0.0, h=0.05):
 
 
 @pytest.mark.parametrize("serialize", [False, True])
-# least_squares, learned_stack; the stack's state taken before its first image (100
-# samples) and while the image's classification is under way (its first of three parts
-# ran at sample 102)
-@pytest.mark.parametrize("forecaster,taken", [(0, 100), (1, 100), (1, 102)])
+# least_squares, learned_stack; the stack's state taken before its first image (10
+# samples), between two images (100) and while an image's classification is under way
+# (its first of three parts ran at sample 102: images complete at 18, 24, ... 102)
+@pytest.mark.parametrize("forecaster,taken", [(0, 100), (1, 10), (1, 100), (1, 102)])
 def test_fmu_state_round_trip_is_exact(raw, serialize, forecaster, taken):
     m = raw("FdiMitigation").instantiate().initialize(parameters={"forecaster": forecaster})
     y, yc, level = m.vr["y_measured"], m.vr["y_corrected"], m.vr["complexity_level"]
@@ -189,7 +189,7 @@ def test_fmu_state_round_trip_is_exact(raw, serialize, forecaster, taken):
     assert m.slave.getReal([0]) == [pytest.approx(taken * 0.05)]
     second = rest()
     assert first == second
-    # The stack classifies from sample 102 on, inside the compared stretch.
+    # The stack has classified by the end of the compared stretch.
     assert (first[-1][1] != 0) == (forecaster == 1)
     m.slave.freeFMUstate(state)
 

@@ -16,8 +16,12 @@ from cosim.scenario import Setup, attacked_robot, deviation, run
 # The model set the FMU carries (xtask FMU_MODELS).
 SELECTION = os.path.join(os.path.dirname(__file__), "..", "models", "plant", "selection.json")
 # `selected_model` of each base model, as the modelDescription documents it.
-MODEL_NUMBERS = {"gru": 2, "lstm": 3, "cnn_lstm": 4, "resnet50_lstm": 5, "xception_lstm": 6, "ar": 7, "persistence": 8}
-SPAN = 60 + 7 * 6  # samples one Stage I image spans: M + (c' - 1)(M - L)
+MODEL_NUMBERS = {"gru": 2, "lstm": 3, "cnn_lstm": 4, "resnet50_lstm": 5, "xception_lstm": 6, "ar": 7, "persistence": 8,
+                 "line": 9}
+CONFIG = json.load(open(SELECTION))
+CLASSIFIER = next(c for c in CONFIG["classifiers"] if c["name"] == CONFIG["classifier"])
+# Samples one Stage I image spans: M + (c' - 1)(M - L), the set's frames.
+SPAN = CLASSIFIER["frame_len"] + (CLASSIFIER["channels"] - 1) * (CLASSIFIER["frame_len"] - CLASSIFIER["overlap"])
 # classifier_steps' default: a classification runs over the sample completing its image and
 # the next two, and its level is reported from the third.
 STEPS = 3
@@ -45,7 +49,8 @@ def test_stage1_and_the_selection_drive_the_outputs(raw):
     m = raw("FdiMitigation").instantiate().initialize(parameters={"forecaster": 1, "sample_period": 0.01})
     assert m.slave.getInteger([m.vr["forecaster"]]) == [1]
     y, yc = m.vr["y_measured"], m.vr["y_corrected"]
-    level_1 = json.load(open(SELECTION))["assignment"]["per_level"][0]["model"]
+    assigned = [a["model"] for a in CONFIG["assignment"]["per_level"]]
+    taus = CONFIG["selection"]["tau_c"]
     seen = []
     for k, v in enumerate(tones(SPAN + 30)):
         m.slave.setReal([y], [v])
@@ -54,9 +59,11 @@ def test_stage1_and_the_selection_drive_the_outputs(raw):
         seen.append(outputs(m))
     # Before the first image: unclassified, the eq 3.13 fallback (mean of the stack).
     assert all(s == (0, 0.0, 0) for s in seen[: SPAN - 1])
-    level, confidence, model = seen[-1]
-    assert level == 1 and 0.35 <= confidence <= 1.0
-    assert model == MODEL_NUMBERS[level_1]
+    # From then on, eq 3.13 on every sample: the level's model when its confidence reaches
+    # tau_c, else the fallback mean (0).
+    for level, confidence, model in seen[SPAN - 1 + STEPS - 1:]:
+        assert level in (1, 2, 3) and 1 / 3 <= confidence <= 1.0
+        assert model == (MODEL_NUMBERS[assigned[level - 1]] if confidence >= taus[level - 1] else 0)
     assert not errors(m)
 
 
@@ -147,12 +154,13 @@ def test_models_are_read_once_at_instantiation_never_per_step(raw):
     for k, v in enumerate(tones(SPAN + STEPS - 1)):
         m.slave.setReal([y], [v])
         m.slave.doStep(k * 0.01, 0.01)
-    assert outputs(m)[0] == 1
+    before = outputs(m)
+    assert before[0] != 0
     state = m.slave.getFMUstate()
     m.slave.reset()
     m.initialize(parameters={"forecaster": 1, "sample_period": 0.01})
     m.slave.setFMUstate(state)
-    assert outputs(m)[0] == 1
+    assert outputs(m) == before
     m.slave.freeFMUstate(state)
     assert not errors(m)
 
@@ -182,7 +190,7 @@ def test_a_base_model_alone_is_used_whatever_stage1_says(raw, name):
         m.slave.doStep(k * 0.01, 0.01)
         seen.append(outputs(m))
     assert all(model == number for _, _, model in seen)
-    assert seen[SPAN - 2][0] == 0 and seen[-1][0] == 1  # Stage I still classifies and reports
+    assert seen[SPAN - 2][0] == 0 and seen[-1][0] != 0  # Stage I still classifies and reports
     assert not errors(m)
 
 
@@ -190,5 +198,5 @@ def test_an_unknown_forecaster_lists_the_kinds(raw):
     m = raw("FdiMitigation").instantiate()
     m.slave.setupExperiment(startTime=0.0)
     with pytest.raises(FMICallException):
-        m.slave.setInteger([m.vr["forecaster"]], [9])
+        m.slave.setInteger([m.vr["forecaster"]], [10])
     assert any("learned_stack" in e and "persistence" in e for e in errors(m)), m.messages

@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table in Rust by `cargo xtask model-description`; do not edit. -->
-<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{7a6a350e-255a-8dd3-e77f-de5ffb1e8942}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{ae5fdcab-9a85-adc2-9213-db507584b877}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FdiMitigation" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s"><BaseUnit s="1"/></Unit>
@@ -39,8 +39,8 @@
       <Integer start="0" min="0" max="1"/>
     </ScalarVariable>
     <!-- 7 -->
-    <ScalarVariable name="forecaster" valueReference="15" description="0=least_squares (AR(p)/ARX), 1=learned_stack (Stage I + eq 3.13 selection among the base models in resources/models), 2..8=one base model alone (numbers of selected_model); the learned ones read the signal only, sigma = running RMS of their residuals" causality="parameter" variability="fixed">
-      <Integer start="0" min="0" max="8"/>
+    <ScalarVariable name="forecaster" valueReference="15" description="0=least_squares (AR(p)/ARX), 1=learned_stack (Stage I + eq 3.13 selection among the base models in resources/models), 2..9=one base model alone (numbers of selected_model); the learned ones read the signal only, sigma = running RMS of their residuals" causality="parameter" variability="fixed">
+      <Integer start="0" min="0" max="9"/>
     </ScalarVariable>
     <!-- 8 -->
     <ScalarVariable name="cusum_drift" valueReference="6" description="CUSUM drift kappa, in residual standard deviations" causality="parameter" variability="fixed">
@@ -143,7 +143,7 @@
       <Real/>
     </ScalarVariable>
     <!-- 33 -->
-    <ScalarVariable name="selected_model" valueReference="35" description="Forecaster in use: 1 = least-squares AR(p)/ARX; learned_stack: 0 = mean of the fallback models (eq 3.13), 2 = GRU, 3 = LSTM, 4 = CNN-LSTM, 5 = ResNet-50-LSTM, 6 = Xception-LSTM, 7 = AR(p) fitted on the window, 8 = persistence" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="selected_model" valueReference="35" description="Forecaster in use: 1 = least-squares AR(p)/ARX; learned_stack: 0 = mean of the fallback models (eq 3.13), 2 = GRU, 3 = LSTM, 4 = CNN-LSTM, 5 = ResNet-50-LSTM, 6 = Xception-LSTM, 7 = AR(p) fitted on the window, 8 = persistence, 9 = the straight line of the newest samples (in the sets that carry it)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
     <!-- 34 -->

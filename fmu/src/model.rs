@@ -18,7 +18,7 @@
 //! - `learned_stack`: Stage I classifies the trusted window every `M − L` samples, eq 3.13
 //!   picks the base model, and it forecasts (`fdi_models::StackForecaster`); the three
 //!   outputs report the classification and the model in use.
-//! - a base model's `selected_model` number (2..=8): that model of the stack alone, for
+//! - a base model's `selected_model` number (2..=9): that model of the stack alone, for
 //!   comparing the base models in closed loop; Stage I still classifies and reports.
 //!
 //! The models (`resources/models/selection.json` and the ONNX files it names) are read and
@@ -231,7 +231,7 @@ impl FmuModel for FdiMitigation {
             Variable::integer_parameter("window", vr::WINDOW, d.window as i32, "Rows of trusted history the forecaster is fitted on (the paper's window k)").integer_range(Some(1), Some(100_000)),
             Variable::boolean_parameter("use_aux_rate", vr::USE_AUX_RATE, d.use_aux_rate, "Dead-reckon with aux_rate (the rate of the measured quantity from an independent source, e.g. wheel odometry) and enable the drift test"),
             Variable::enum_parameter("mode", vr::MODE, "MitigationMode", 0, "0=gated (trusted history, residual gate), 1=paper (literal eqs 3.15-3.16)"),
-            Variable::enum_parameter("forecaster", vr::FORECASTER, "ForecasterKind", ForecasterKind::LeastSquares.code(), "0=least_squares (AR(p)/ARX), 1=learned_stack (Stage I + eq 3.13 selection among the base models in resources/models), 2..8=one base model alone (numbers of selected_model); the learned ones read the signal only, sigma = running RMS of their residuals"),
+            Variable::enum_parameter("forecaster", vr::FORECASTER, "ForecasterKind", ForecasterKind::LeastSquares.code(), "0=least_squares (AR(p)/ARX), 1=learned_stack (Stage I + eq 3.13 selection among the base models in resources/models), 2..9=one base model alone (numbers of selected_model); the learned ones read the signal only, sigma = running RMS of their residuals"),
             Variable::real_parameter("cusum_drift", vr::CUSUM_DRIFT, d.cusum_drift, "", "CUSUM drift kappa, in residual standard deviations"),
             Variable::real_parameter("cusum_threshold", vr::CUSUM_THRESHOLD, d.cusum_threshold, "", "CUSUM decision threshold h, in residual standard deviations"),
             Variable::real_parameter("jump_threshold", vr::JUMP_THRESHOLD, d.jump_threshold, "", "A single residual beyond this many standard deviations raises the alarm at once"),
@@ -257,7 +257,7 @@ impl FmuModel for FdiMitigation {
             Variable::boolean_output("alarm", vr::ALARM, "True while the measurement is not trusted").depends_on(signal),
             Variable::integer_output("complexity_level", vr::COMPLEXITY_LEVEL, "Stage I complexity level 1..3 (learned_stack); 0 = not classified yet or least_squares"),
             Variable::real_output("confidence", vr::CONFIDENCE, "", "Top normalised confidence score of the Stage I classifier; 0 when not classified"),
-            Variable::integer_output("selected_model", vr::SELECTED_MODEL, "Forecaster in use: 1 = least-squares AR(p)/ARX; learned_stack: 0 = mean of the fallback models (eq 3.13), 2 = GRU, 3 = LSTM, 4 = CNN-LSTM, 5 = ResNet-50-LSTM, 6 = Xception-LSTM, 7 = AR(p) fitted on the window, 8 = persistence"),
+            Variable::integer_output("selected_model", vr::SELECTED_MODEL, "Forecaster in use: 1 = least-squares AR(p)/ARX; learned_stack: 0 = mean of the fallback models (eq 3.13), 2 = GRU, 3 = LSTM, 4 = CNN-LSTM, 5 = ResNet-50-LSTM, 6 = Xception-LSTM, 7 = AR(p) fitted on the window, 8 = persistence, 9 = the straight line of the newest samples (in the sets that carry it)"),
             Variable::real_output("residual_score", vr::RESIDUAL_SCORE, "", "Normalised residual (y_measured - forecast) / sigma of the current sample").depends_on(signal),
             Variable::integer_output("status", vr::STATUS, "0 = trusted (the measurement passes), 1 = mitigating (alarm: the output is the correction), 2 = degraded (the alarm outlasted max_mitigation: the output follows degraded_policy), 3 = warming up").depends_on(signal),
         ]
@@ -392,7 +392,7 @@ impl FmuModel for FdiMitigation {
             vr::DRIFT_WINDOW => c.drift_window = n,
             vr::FORECASTER => {
                 c.forecaster = ForecasterKind::from_code(x)
-                    .ok_or_else(|| ModelError::invalid("forecaster", x, "must be an item of ForecasterKind (0..=8)"))?
+                    .ok_or_else(|| ModelError::invalid("forecaster", x, "must be an item of ForecasterKind (0..=9)"))?
             }
             vr::TREND_WINDOW => c.trend_window = n,
             vr::CLASSIFIER_STEPS => c.classifier_steps = n,

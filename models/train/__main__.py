@@ -15,8 +15,10 @@
 change (content hash; see tables.py), then the report.
 
 And, apart from those: `plant` trains the base forecasters on the plant's own signals
-(`cargo xtask plant-data`) into models/plant/ (issue 11), `plant-select` writes its
-selection.json (after `measure-times -- --models models/plant`).
+(`cargo xtask plant-data`) into models/plant/ (issue 11), `plant-stage1` its Stage I
+classifier (frames at the plant's rate, levels = the base model that wins the window in
+hindsight), `plant-select` writes its selection.json (after `measure-times -- --models
+models/plant`).
 
 Each step is also `python -m models.train STEP [args]`. The data comes from the Rust
 generator (`stage1 generate`), run by the steps that need it.
@@ -49,6 +51,7 @@ STEPS = {
     "select": ("select", "main"),
     "report": ("report", "main"),
     "plant": ("plant", "main"),
+    "plant-stage1": ("plant_stage1", "main"),
     "plant-select": ("plant", "select_main"),
     "overlap": ("overlap", "main"),
     "literature": ("literature", "main"),

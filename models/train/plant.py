@@ -29,7 +29,7 @@ import torch
 from torch import nn
 
 from . import baselines, data, export
-from .common import REPO, SEED, WINDOW, save_json, seed_everything
+from .common import REPO, SEED, WINDOW, load_json, save_json, seed_everything
 from .fit import predict, train
 from .forecasters import NETWORKS, PaddedGru, parameter_count
 
@@ -308,7 +308,6 @@ def main(argv=None):
     models["ar"]["order"] = order
     models["ar"]["free_run_rmse_by_order"] = orders
     save_json(results_path, results)
-    copy_classifier()
     print(f"\n{'model':15s} " + " ".join(f"{k:>16s}" for k in models["line"]["validation"]))
     for name, info in models.items():
         print(f"{name:15s} " + " ".join(f"{v:16.4f}" for v in info["validation"].values()))
@@ -318,51 +317,40 @@ if __name__ == "__main__":
     main()
 
 
-def copy_classifier() -> dict:
-    """Stage I of the plant set is the benchmark classifier at ζ = 32: its file and parity
-    tensors are copied into models/plant/ (the FMU reads models from one folder)."""
-    import shutil
-
-    from .common import SELECTION, load_json
-
-    cls = next(c for c in load_json(SELECTION)["classifiers"] if c["name"] == "classifier_zeta32")
-    for rel in (cls["onnx"]["file"], cls["tensors"]["input"], cls["tensors"]["output"]):
-        (PLANT / rel).parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(MODELS / rel, PLANT / rel)
-    return cls
-
-
 def select_main(argv=None):
-    """Step `plant-select`: models/plant/selection.json from models/plant/results.json and
-    models/plant/times.json (`measure-times --models models/plant`).
+    """Step `plant-select`: models/plant/selection.json from models/plant/results.json (the
+    sections of `plant` and `plant-stage1`) and models/plant/times.json (`measure-times
+    --models models/plant`).
 
-    Eq 3.12 with R = the free-run RMSE over 2 s on the plant's validation starts and T the
-    measured single-call time, ε = 0.4, min-max rescaled over the candidates as in
-    `select`. Stage I keeps the benchmark classifier (ζ = 32, its file copied here): its
-    levels are the benchmark's generating classes, which have not been re-derived for the
-    plant, so the same plant score serves every level and every level is assigned the
-    same model. τ_c is 0 for every level (once Stage I has classified, eq 3.13 takes the
-    assignment; the fallback mean runs before the first image only): validation precision
-    on plant images would need plant labels that mean something, which this set does not
-    have yet.
+    Eq 3.12 with R = the free-run RMSE over 2 s on the validation windows the plant
+    classifier puts in each level (`plant-stage1`) and T the measured single-call time,
+    min-max rescaled over the candidates as in `select`. ε defaults to 1 here: at the
+    robots' 50 ms period every candidate fits the step many times over, so accuracy
+    decides. τ_c per level from validation precision (`plant-stage1`).
     """
-    from .common import SELECTION, load_json
-    from .select import EPSILON, assign
+    from .plant_stage1 import NAME, TAU_GRID
+    from .select import assign
 
     parser = argparse.ArgumentParser(description=select_main.__doc__)
-    parser.add_argument("--epsilon", type=float, default=EPSILON)
+    parser.add_argument("--epsilon", type=float, default=1.0)
     args = parser.parse_args(argv)
     results = load_json(PLANT / "results.json")
+    stage1 = results["stage1"]
     measured = load_json(PLANT / "times.json")["models"]
-    names = list(NETWORKS) + ["ar", "persistence"]
+    names = list(NETWORKS) + ["ar", "persistence", "line"]
     order = results["models"]["ar"]["order"]
     key = lambda n: f"ar{max(order, 1)}" if n == "ar" else n
     times = {n: measured[key(n)]["mean_us"] for n in names}
-    score = {n: {str(level): results["models"][n]["validation"][f"free_run_rmse_{SELECT_HORIZON}"]
-                 for level in (1, 2, 3)} for n in names}
+    score = stage1["validation_rmse_by_level"]
+    score = {n: {level: score[level][n] for level in score} for n in names}
     assignment = assign(names, score, times, args.epsilon)
-    benchmark = load_json(SELECTION)
-    cls = {**copy_classifier(), "time_us": measured["classifier_zeta32"]["mean_us"]}
+    o = stage1["onnx"]
+    cls = {"name": NAME,
+           "onnx": {"file": o["file"], "sha256": o["sha256"], "input_shape": o["input"]["shape"],
+                    "output_shape": o["output"]["shape"]},
+           "zeta": stage1["zeta"], "channels": stage1["channels"], "frame_len": stage1["frame_len"],
+           "overlap": stage1["overlap"], "normalisation": stage1["normalisation"], "tensors": stage1["tensors"],
+           "time_us": measured[NAME]["mean_us"]}
     forecasters = []
     for n in names:
         info = results["models"][n]
@@ -375,6 +363,8 @@ def select_main(argv=None):
                          "normalisation": {"std_floor": data.STD_FLOOR}, "tensors": info["tensors"]})
         elif n == "ar":
             spec.update({"kind": "least_squares_ar", "order": order})
+        elif n == "line":
+            spec.update({"kind": "line", "window": LINE_WINDOW})
         else:
             spec.update({"kind": "persistence"})
         forecasters.append(spec)
@@ -384,24 +374,26 @@ def select_main(argv=None):
         "data": {"generator": "cargo xtask plant-data", "seed": SEED},
         "window": WINDOW,
         "horizon": 1,
-        "levels": benchmark["levels"],
-        "classifier": "classifier_zeta32",
+        "levels": [{"level": i + 1, "name": n} for i, n in enumerate(stage1["levels"])],
+        "classifier": NAME,
         "classifiers": [cls],
         "forecasters": forecasters,
         "assignment": {
             "epsilon": args.epsilon,
-            "normalisation": "RMSE = free-run RMSE over 2 s (40 samples) on the plant's validation starts, "
-                             "the same for every level (the benchmark classifier's levels are not re-derived "
-                             "for the plant); RMSE and T min-max rescaled over the candidates",
+            "normalisation": "RMSE = free-run RMSE over 2 s (40 samples) on the validation windows the plant "
+                             "classifier puts in the level; RMSE and T min-max rescaled over the candidates",
             "per_level": [{"level": a["level"], "model": a["model"], "rmse": a["rmse"]} for a in assignment],
         },
-        "selection": {"tau_c": [0.0, 0.0, 0.0], "fallback": names,
-                      "rule": "tau_c = 0: no plant-meaningful validation precision yet; eq 3.13 takes the "
-                              "assignment once Stage I has classified, the fallback mean before"},
+        "selection": {"tau_c": stage1["tau_c"], "fallback": stage1["fallback_models"],
+                      "rule": f"tau_c^i: smallest threshold in {TAU_GRID[0]}..{TAU_GRID[-1]} with validation "
+                              f"precision >= {stage1['tau_precision']} on the windows classified i "
+                              f"({TAU_GRID[-1]} when none reaches it); below it the mean of "
+                              f"{stage1['fallback']}; the precision and the fallback chosen together by "
+                              f"the validation free-run RMSE of eq 3.13 (`plant-stage1`)"},
         "times": {"command": "cargo run --release -p fdi-tools --bin measure-times -- --models models/plant",
                   "unit": "us"},
     }
     save_json(PLANT / "selection.json", config)
     results["selection"] = {"epsilon": args.epsilon, "assignment": assignment, "times_us": times}
     save_json(PLANT / "results.json", results)
-    print(f"assignment {[a['model'] for a in assignment]}; wrote {PLANT / 'selection.json'}")
+    print(f"assignment {[a['model'] for a in assignment]}; tau_c {stage1['tau_c']}; wrote {PLANT / 'selection.json'}")

@@ -211,8 +211,16 @@ pub fn run(models: &Path, classifier_steps: Option<i32>) -> Result<(), String> {
         rows.push((label, Timing::of(&ns)));
         if stack {
             // Stage I's grid: a frame completes every M − L samples once M exist, an image
-            // once c' frames do (the paper's frames; the committed classifiers use them).
-            let grid = fdi_pipeline::stage1::Stage1Config::paper();
+            // once c' frames do (the frames of the set's classifier).
+            let text = std::fs::read_to_string(models.join("selection.json")).map_err(|e| e.to_string())?;
+            let config = fdi_models::SelectionConfig::from_json(&text).map_err(|e| e.to_string())?;
+            let spec = config.classifier(&config.classifier).ok_or("no classifier")?;
+            let grid = fdi_pipeline::stage1::Stage1Config {
+                frame_len: spec.frame_len,
+                overlap: spec.overlap,
+                channels: spec.channels,
+                ..fdi_pipeline::stage1::Stage1Config::paper()
+            };
             let (m_len, hop, span) = (grid.frame_len, grid.hop(), grid.image_span());
             let kinds: Vec<StepKind> = (0..steps)
                 .map(|k| {

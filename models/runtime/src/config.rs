@@ -60,10 +60,25 @@ pub struct ClassifierSpec {
     pub zeta: usize,
     /// c', the stacked scalogram frames.
     pub channels: usize,
+    /// M, the samples of one scalogram frame (the paper's 60 when absent).
+    #[serde(default = "paper_frame_len")]
+    pub frame_len: usize,
+    /// L, the samples two consecutive frames share (the paper's 54 when absent); a new
+    /// image every M − L samples.
+    #[serde(default = "paper_overlap")]
+    pub overlap: usize,
     pub normalisation: Affine,
     pub tensors: ParityTensors,
     /// Mean single-image inference time in tract, µs.
     pub time_us: f64,
+}
+
+fn paper_frame_len() -> usize {
+    60
+}
+
+fn paper_overlap() -> usize {
+    54
 }
 
 /// `x' = (x − offset) / scale`, applied to every pixel.
@@ -97,6 +112,9 @@ pub enum BaseModel {
     LeastSquaresAr { order: usize },
     /// `ŷ_t = z_{t−1}`.
     Persistence,
+    /// The straight line: the newest sample plus the least-squares slope of the newest
+    /// `window` samples (the free run the mitigator's own gate uses by default).
+    Line { window: usize },
 }
 
 /// Each window is standardised by its own mean and spread (population std, floored at
@@ -171,6 +189,12 @@ impl SelectionConfig {
                     c.name, c.onnx.input_shape
                 ));
             }
+            if c.frame_len < 4 || c.overlap >= c.frame_len {
+                return fail(format!(
+                    "{}: expected frame_len >= 4 and overlap < frame_len, got {} and {}",
+                    c.name, c.frame_len, c.overlap
+                ));
+            }
             if c.onnx.output_shape != [1, r] {
                 return fail(format!(
                     "{}: expected output_shape [1, {r}], got {:?}",
@@ -179,6 +203,14 @@ impl SelectionConfig {
             }
         }
         for f in &self.forecasters {
+            if let BaseModel::Line { window } = f.model {
+                if window < 2 || window > self.window {
+                    return fail(format!(
+                        "{}: expected a line window in 2..={}, got {window}",
+                        f.name, self.window
+                    ));
+                }
+            }
             if let BaseModel::Onnx { onnx, .. } = &f.model {
                 let expected = vec![1, self.window, f.inputs.len()];
                 if onnx.input_shape != expected {

@@ -32,7 +32,7 @@ pub enum ForecasterKind {
     LeastSquares,
     /// Stage I and eq 3.13 selection among the base models of the stack.
     LearnedStack,
-    /// One base model of the stack alone, by its `selected_model` number (2..=8).
+    /// One base model of the stack alone, by its `selected_model` number (2..=9).
     Base(i32),
 }
 
@@ -431,12 +431,12 @@ mod tests {
 
     #[test]
     fn forecaster_codes_and_names_round_trip() {
-        for code in 0..=8 {
+        for code in 0..=9 {
             let k = ForecasterKind::from_code(code).unwrap();
             assert_eq!(k.code(), code);
             assert_eq!(ForecasterKind::from_name(k.name()), Some(k));
         }
-        assert_eq!(ForecasterKind::from_code(9), None);
+        assert_eq!(ForecasterKind::from_code(10), None);
         assert_eq!(ForecasterKind::from_code(-1), None);
     }
 

@@ -16,6 +16,9 @@ pub enum Forecaster {
         order: usize,
     },
     Persistence,
+    Line {
+        window: usize,
+    },
 }
 
 impl Forecaster {
@@ -31,6 +34,7 @@ impl Forecaster {
             }
             BaseModel::LeastSquaresAr { order } => Forecaster::LeastSquaresAr { order: *order },
             BaseModel::Persistence => Forecaster::Persistence,
+            BaseModel::Line { window } => Forecaster::Line { window: *window },
         })
     }
 
@@ -45,6 +49,7 @@ impl Forecaster {
         match self {
             Forecaster::Persistence => Ok(last),
             Forecaster::LeastSquaresAr { order } => Ok(least_squares_ar(window, *order)),
+            Forecaster::Line { window: n } => Ok(line(&window[window.len().saturating_sub(*n)..])),
             Forecaster::Onnx { model, normalisation } => {
                 let (mean, spread) = standardisation(window, normalisation.std_floor);
                 let input: Vec<f32> = window.iter().map(|x| ((x - mean) / spread) as f32).collect();
@@ -61,6 +66,24 @@ pub fn standardisation(window: &[f64], floor: f64) -> (f64, f64) {
     let mean = window.iter().sum::<f64>() / n;
     let var = window.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n;
     (mean, var.sqrt().max(floor))
+}
+
+/// The newest sample plus the least-squares slope of `tail` (per sample).
+pub fn line(tail: &[f64]) -> f64 {
+    let n = tail.len();
+    let last = tail[n - 1];
+    if n < 2 {
+        return last;
+    }
+    let centre = (n - 1) as f64 / 2.0;
+    let mean = tail.iter().sum::<f64>() / n as f64;
+    let (mut num, mut den) = (0.0, 0.0);
+    for (i, &z) in tail.iter().enumerate() {
+        let d = i as f64 - centre;
+        num += d * (z - mean);
+        den += d * d;
+    }
+    last + num / den
 }
 
 /// The least-squares AR(p) of `fdi_pipeline::estimator`, fitted on the rows of this one
@@ -112,5 +135,17 @@ mod tests {
             6.0f64.sin()
         );
         assert_eq!(Forecaster::Persistence.predict(&tone).unwrap(), tone[59]);
+    }
+
+    #[test]
+    fn the_line_continues_a_ramp_from_its_newest_samples_only() {
+        // A ramp of slope 0.5 over the newest 20 samples, after 40 samples at rest.
+        let window: Vec<f64> = (0..60)
+            .map(|i| if i < 40 { 0.0 } else { 0.5 * (i - 39) as f64 })
+            .collect();
+        let got = Forecaster::Line { window: 20 }.predict(&window).unwrap();
+        assert!((got - 10.5).abs() < 1e-12, "line gave {got}, expected 10.5");
+        // Over the whole window the rest bends the slope down.
+        assert!(Forecaster::Line { window: 60 }.predict(&window).unwrap() < 10.5);
     }
 }

@@ -17,7 +17,7 @@ use crate::stack::ModelStack;
 
 /// The number `selected_model` reports for each base model of the stack; 0 is the eq 3.13
 /// fallback (the mean of the fallback models) and 1 the mitigator's own least-squares AR.
-pub const MODEL_NUMBERS: [(&str, i32); 7] = [
+pub const MODEL_NUMBERS: [(&str, i32); 8] = [
     ("gru", 2),
     ("lstm", 3),
     ("cnn_lstm", 4),
@@ -25,6 +25,7 @@ pub const MODEL_NUMBERS: [(&str, i32); 7] = [
     ("xception_lstm", 6),
     ("ar", 7),
     ("persistence", 8),
+    ("line", 9),
 ];
 
 /// `selected_model` of the eq 3.13 fallback.
@@ -78,6 +79,8 @@ impl StackForecaster {
         let stage1 = Stage1Stream::new(Stage1Config {
             image_size: spec.zeta,
             channels: spec.channels,
+            frame_len: spec.frame_len,
+            overlap: spec.overlap,
             ..Stage1Config::paper()
         });
         let index = |name: &str| {

@@ -177,6 +177,13 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         stats["mean_us"].as_f64().unwrap_or(0.0)
     );
     times.insert("persistence".to_string(), stats);
+    // The straight line of the plant set: the least-squares slope of the newest 20.
+    let line = Forecaster::Line { window: 20 };
+    let stats = time_calls(budget, || {
+        std::hint::black_box(line.predict(std::hint::black_box(&window)).expect("line"));
+    });
+    println!("{:24} {:10.3} µs", "line", stats["mean_us"].as_f64().unwrap_or(0.0));
+    times.insert("line".to_string(), stats);
     for order in 1..=MAX_AR_ORDER {
         // One refit on the window's rows and one prediction: the estimator's per-sample work.
         let stats = time_calls(budget, || {

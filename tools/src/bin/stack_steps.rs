@@ -108,6 +108,8 @@ fn split(stack: &Arc<ModelStack>, series: &[f64]) -> Result<Pass, Box<dyn std::e
     let mut stage1 = Stage1Stream::new(Stage1Config {
         image_size: spec.zeta,
         channels: spec.channels,
+        frame_len: spec.frame_len,
+        overlap: spec.overlap,
         ..Stage1Config::paper()
     });
     let index = |name: &str| stack.forecasters.iter().position(|(n, _)| n == name).unwrap();

@@ -6,6 +6,7 @@
 //! ```text
 //! cargo run --release -p fdi-tools --bin stage1 -- figures [--seed N]
 //! cargo run --release -p fdi-tools --bin stage1 -- generate --out DIR [--zeta 64] [--seed N] [--variant faithful] [--overlap L]
+//! cargo run --release -p fdi-tools --bin stage1 -- images --windows W.npy --out I.npy --frame-len M --overlap L --channels C --zeta Z
 //! ```
 
 use std::path::{Path, PathBuf};
@@ -17,10 +18,11 @@ use fdi_pipeline::stage1::cwt::scales::bounds;
 use fdi_pipeline::stage1::entropy::levels::{confusion_matrix, ComplexityLevels};
 use fdi_pipeline::stage1::{
     complete_frames, frame_count, permutation_entropy, Cwt, QuantizationChoice, ScaleRule, Stage1, Stage1Config,
+    Stage1Stream,
 };
 use fdi_tools::benchmark_data::{generate, BenchmarkConfig, BenchmarkVariant, LabelledSeries, SignalClass};
 use fdi_tools::labelling::{entropies, fit_labelling, LabellingFit};
-use fdi_tools::npy::{write_npy, NpyWriter};
+use fdi_tools::npy::{parse, write_npy, NpyWriter};
 
 const H_RANGE: (usize, usize) = (2, 32);
 const FOLDS: usize = 10;
@@ -485,6 +487,56 @@ enum Command {
         #[arg(long, default_value_t = Stage1Config::paper().overlap as u64, value_parser = clap::value_parser!(u64).range(0..60))]
         overlap: u64,
     },
+    /// The images of given windows: each row of `--windows` (an (n, span) array of `<f8`
+    /// or `<f4`, span = M + (c' − 1)(M − L)) is streamed through Stage I as the online
+    /// stack streams its trusted history, and its one image is written, in order, to
+    /// `--out` as an (n, c', ζ, ζ) `<f4` array.
+    Images {
+        #[arg(long)]
+        windows: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+        /// Frame length M.
+        #[arg(long, value_parser = clap::value_parser!(u64).range(4..))]
+        frame_len: u64,
+        /// Overlap L between frames (less than M).
+        #[arg(long)]
+        overlap: u64,
+        /// Frames per image c'.
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+        channels: u64,
+        /// Image side ζ (at least 4).
+        #[arg(long, value_parser = clap::value_parser!(u64).range(4..))]
+        zeta: u64,
+    },
+}
+
+/// Stage I's image of every row of `windows`, into `out`.
+fn images_cmd(windows: &Path, out: &Path, cfg: Stage1Config) -> Result<(), Box<dyn std::error::Error>> {
+    if cfg.overlap >= cfg.frame_len {
+        return Err(format!("overlap {} must be less than frame_len {}", cfg.overlap, cfg.frame_len).into());
+    }
+    let rows = parse(&std::fs::read(windows)?)?;
+    let span = cfg.image_span();
+    let [n, width] = rows.shape[..] else {
+        return Err(format!("expected a 2-D array of windows, got shape {:?}", rows.shape).into());
+    };
+    if width != span {
+        return Err(format!("expected windows of {span} samples (M + (c' - 1)(M - L)), got {width}").into());
+    }
+    let (c, z) = (cfg.channels, cfg.image_size);
+    let mut stream = Stage1Stream::new(cfg);
+    let mut writer = NpyWriter::<f32>::create(out, &[n, c, z, z])?;
+    for row in rows.data.chunks_exact(span) {
+        stream.reset();
+        let mut image = None;
+        for &y in row {
+            image = stream.push(y).map(|input| input.image.clone());
+        }
+        writer.write(&image.ok_or("a whole span completed no image")?)?;
+    }
+    writer.finish()?;
+    Ok(())
 }
 
 fn parse_variant(name: &str) -> Result<BenchmarkVariant, String> {
@@ -510,5 +562,28 @@ fn main() -> ExitCode {
                 ExitCode::FAILURE
             }
         },
+        Command::Images {
+            windows,
+            out,
+            frame_len,
+            overlap,
+            channels,
+            zeta,
+        } => {
+            let cfg = Stage1Config {
+                frame_len: frame_len as usize,
+                overlap: overlap as usize,
+                channels: channels as usize,
+                image_size: zeta as usize,
+                ..Stage1Config::paper()
+            };
+            match images_cmd(&windows, &out, cfg) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("images failed ({} -> {}): {e}", windows.display(), out.display());
+                    ExitCode::FAILURE
+                }
+            }
+        }
     }
 }
