@@ -14,7 +14,9 @@ twin (mitigated; unmitigated in the header), the same over the chirps and the no
 attacks the signal-only gate acts on; the others pass as level shifts or are not detected,
 whatever the forecaster) as mitigated / unmitigated, the median over the abrupt attacks of
 mitigated / unmitigated max deviation, and, without attack, the largest correction and
-the false-alarm episodes. Default: the smoke subset (two routes, one seed).
+the false-alarm episodes. Default: the smoke subset (two routes, one seed). With two or
+more base models the table ends with their per-run oracle (the best of them in each run,
+in hindsight).
 """
 
 import argparse
@@ -89,7 +91,29 @@ def figures(folder: Path) -> dict:
     }
 
 
-def table(results: dict, label: str) -> str:
+def key(r) -> tuple:
+    return r["route"], r["link"], r["attack"], r["timing"], r["seed"]
+
+
+def oracle(folders: dict) -> dict:
+    """The per-run oracle: for each attacked run, the single base model (2..9) with the
+    lowest RMS deviation in that run, chosen in hindsight. A bound no causal selector
+    reaches; coarser than a per-hop oracle (one model for the whole run), which would need
+    a closed loop per choice."""
+    per_model = {k: {key(r): r for r in rows(f / "attacked.csv")} for k, f in folders.items() if k >= 2}
+    runs = next(iter(per_model.values()))
+    best = {run: min((m[run] for m in per_model.values()), key=lambda r: float(r["rms_mitigated"])) for run in runs}
+    acted = [r for r in best.values() if r["attack"].startswith(ACTED_ON)]
+    return {
+        "runs": len(best),
+        "rms_mitigated": rms(float(r["rms_mitigated"]) for r in best.values()),
+        "acted_ratio": rms(float(r["rms_mitigated"]) for r in acted) / rms(float(r["rms_unmitigated"]) for r in acted),
+        "worst_harm": max(float(r["harm"]) for r in best.values()),
+        "no_harm": sum(r["no_harm"] == "true" for r in best.values()) / len(best),
+    }
+
+
+def table(results: dict, label: str, best: dict | None = None) -> str:
     any_f = next(iter(results.values()))
     lines = [
         f"Forecasters in the loop ({label}; {any_f['runs']} attacked runs on the signal-only links, "
@@ -104,6 +128,9 @@ def table(results: dict, label: str) -> str:
         lines.append(f"| {NAMES[k]} | {100 * f['no_harm']:.1f} % | {f['worst_harm']:.3f} | "
                      f"{f['rms_mitigated']:.4f} | {f['acted_ratio']:.3f} | {f['median_ratio']:.2f} | {f['clean_correction']:.3f} | "
                      f"{f['clean_episodes']} |")
+    if best is not None:
+        lines.append(f"| per-run oracle: the best base model of each run, in hindsight | {100 * best['no_harm']:.1f} % | "
+                     f"{best['worst_harm']:.3f} | {best['rms_mitigated']:.4f} | {best['acted_ratio']:.3f} | | | |")
     return "\n".join(lines)
 
 
@@ -121,9 +148,11 @@ def main():
     label = a.label or a.models.resolve().name
     a.forecasters = a.forecasters if a.forecasters is not None else set_forecasters(a.models)
     out = a.out or REPO / "out" / "forecasters" / label
-    results = {k: figures(out / str(k) if a.table_only else run(k, a.models.resolve(), out, a.full))
-               for k in a.forecasters}
-    text = table(results, f"{label}, {'full' if a.full else 'smoke'}")
+    folders = {k: out / str(k) if a.table_only else run(k, a.models.resolve(), out, a.full) for k in a.forecasters}
+    results = {k: figures(f) for k, f in folders.items()}
+    # The oracle over the base models needs at least two of them.
+    best = oracle(folders) if sum(k >= 2 for k in folders) >= 2 else None
+    text = table(results, f"{label}, {'full' if a.full else 'smoke'}", best)
     out.mkdir(parents=True, exist_ok=True)
     (out / "table.md").write_text(text + "\n")
     print(text)
