@@ -44,11 +44,10 @@ from cosim.scenario import LINKS, SCENARIO_LINK, Setup, attacked_robot, deviatio
 # Largest deviation of the attacked robot from its no-attack twin: master against fmpy's
 # cosim.scenario.run [m]. The two extra steps of delay on the attacked link (see above) move
 # the figure. Measured |libcosim - fmpy| and |ecos - fmpy| (the two agree to 1e-3 m):
-#   chirp + least_squares 0.6943 vs 0.6614 -> 0.033    bias + least_squares 2.3950/2.3958 vs 2.3659 -> 0.030
-#   chirp + learned_stack 0.7273 vs 0.6756 -> 0.052    no attack            0.0287 vs 0.0    -> 0.029
-# (the learned stack's figure with the plant-trained set, models/plant; its free run follows
-# the delayed samples more than the straight line does: 0.029 with the benchmark set).
-MASTER_DEVIATION_M = {"least_squares": 0.04, "learned_stack": 0.06}
+#   chirp + least_squares 0.6797 vs 0.6489 -> 0.031    bias + least_squares 2.3950/2.3958 vs 2.3659 -> 0.030
+#   chirp + learned_stack 0.6872 vs 0.6477 -> 0.040    no attack            0.0287 vs 0.0    -> 0.029
+# (the learned stack's figure with the plant-trained set, models/plant, and its own Stage I).
+MASTER_DEVIATION_M = {"least_squares": 0.04, "learned_stack": 0.05}
 # The same for fmpy.ssp's runner on Scenario2.ssd, twin = the same SSD with kind = none. It
 # also starts every input at 0 instead of the connected output (the robots see their
 # neighbours at the origin for the first step). Measured: chirp 0.6574 vs 0.6614 -> 0.004,
@@ -344,12 +343,21 @@ def test_deviation_of_the_attacked_robot_agrees_with_fmpy(master, config, master
 
 @pytest.mark.parametrize("master", MASTERS)
 def test_the_configurations_rank_as_under_fmpy(master, master_runs, fmpy_runs):
-    # bias (mitigated for max_mitigation = 2 s only) > chirp with the learned stack > chirp
-    # with least squares > no attack, under fmpy and under the master.
+    # bias (mitigated for max_mitigation = 2 s only) > chirp > no attack, under fmpy and
+    # under the master. Two configurations whose fmpy figures lie within the sum of their
+    # tolerances are not ranked: the chirp with least squares and with the learned stack
+    # differ by 0.001 m under fmpy (0.6489 / 0.6477 m), less than the masters' delay moves them.
     order = [("bias", "least_squares"), ("chirp", "learned_stack"), ("chirp", "least_squares"), ("none", "least_squares")]
     d = [master_deviation(master_runs(master, c), master_runs(master, None)) for c in order]
     f = [float(deviation(fmpy_runs(c), fmpy_runs(None), ROBOT).max()) for c in order]
-    assert d == sorted(d, reverse=True) and f == sorted(f, reverse=True), (d, f)
+    ranked = 0
+    for i in range(len(order)):
+        for j in range(i + 1, len(order)):
+            if abs(f[i] - f[j]) > MASTER_DEVIATION_M[order[i][1]] + MASTER_DEVIATION_M[order[j][1]]:
+                assert (d[i] > d[j]) == (f[i] > f[j]), (order[i], order[j], d, f)
+                ranked += 1
+    # bias > both chirps > no attack: five of the six pairs are far enough apart to rank.
+    assert ranked == 5, (d, f)
 
 
 def test_the_kinds_are_integer_parameters_to_the_master(dist):

@@ -21,9 +21,10 @@ have. Here Stage I is rebuilt for the plant:
 - **Eq 3.13 live.** τ_c per level: the smallest threshold of a grid from 0.35 to 0.99 at
   which the validation windows classified as that level with at least that confidence are
   right at least a precision P of the time (0.99 when none is). P (0.40 to 0.95) and the
-  fallback (the mean of every base model, as the paper's, or of the five networks and the
-  line) are chosen together: the pair with the lowest eq 3.13 free-run RMSE on the
-  validation windows. The paper's P = 0.95 with the mean of every base model is reported
+  fallback (the mean of every base model, as the paper's, of the five networks and the
+  line, or of the two best networks and/or the line: FALLBACKS) are chosen together: the
+  pair with the lowest eq 3.13 free-run RMSE on the validation windows among the fallbacks
+  within the real-time budget (at most two network inferences per step). The paper's P = 0.95 with the mean of every base model is reported
   beside it. The share of windows that fall back to the mean is reported on the test
   windows.
 
@@ -62,10 +63,23 @@ TAU_GRID = np.round(np.arange(0.35, 0.991, 0.01), 2)
 TAU_PRECISION = 0.95
 PARITY_IMAGES = 6
 CANDIDATES = list(NETWORK_NAMES) + ["ar", "persistence", "line"]
-# Eq 3.13's fallback, the mean of these models' predictions: every base model (the paper's)
-# or the networks and the line (without the two that err most alone); chosen on validation.
+# Eq 3.13's fallback, the mean of these models' predictions: every base model (the paper's),
+# the networks and the line (without the two that err most alone), or the two networks with
+# the lowest validation free-run error (plant.py, `results.json` models) with or without the
+# line, or the best one with the line. Chosen on validation among those within the real-time
+# budget: at most FALLBACK_NETWORKS network inferences per step (the fallback runs on most
+# steps; `cargo xtask bench-steps` measured the mean of the five networks and the line at a
+# p99 of 2.45 ms and a worst step of 6.7 ms, over the 2 ms and 5 ms the stack must keep).
 FALLBACKS = {"every base model": "+".join(CANDIDATES),
-             "the five networks and the line": "+".join(list(NETWORK_NAMES) + ["line"])}
+             "the five networks and the line": "+".join(list(NETWORK_NAMES) + ["line"]),
+             "Xception-LSTM, GRU and the line": "xception_lstm+gru+line",
+             "Xception-LSTM and GRU": "xception_lstm+gru",
+             "Xception-LSTM and the line": "xception_lstm+line"}
+FALLBACK_NETWORKS = 2
+
+
+def affordable(fallback: str) -> bool:
+    return sum(n in NETWORK_NAMES for n in FALLBACKS[fallback].split("+")) <= FALLBACK_NETWORKS
 PRECISION_GRID = np.round(np.arange(0.40, 0.951, 0.05), 2)
 
 
@@ -235,7 +249,7 @@ def main(argv=None):
             err, fell = selection("validation", taus, fallback)
             search.append({"fallback": fallback, "precision": float(precision), "tau_c": taus,
                            "validation_rmse": rms(err), "validation_fallback_share": float(fell.mean())})
-    best = min(search, key=lambda r: r["validation_rmse"])
+    best = min((r for r in search if affordable(r["fallback"])), key=lambda r: r["validation_rmse"])
     taus, fallback = best["tau_c"], best["fallback"]
 
     # Open loop on the test windows: every candidate alone, the fallbacks, the selection, the oracle.
@@ -263,7 +277,7 @@ def main(argv=None):
         "tau_c": taus, "tau_precision": best["precision"], "fallback": fallback,
         "fallback_models": FALLBACKS[fallback].split("+"),
         "tau_grid": [float(TAU_GRID[0]), float(TAU_GRID[-1])],
-        "tau_search": search,
+        "tau_search": search, "fallback_networks_at_most": FALLBACK_NETWORKS,
         "test_fallback_share": float(fell.mean()),
         f"test_fallback_share_at_precision_{TAU_PRECISION}": paper_share,
         "assignment_on_validation": greedy,
