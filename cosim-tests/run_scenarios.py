@@ -176,8 +176,9 @@ def main():
 
     print("\nEach forecaster alone in the loop, chirp attack, signal only; deviation [m]:\n")
     print("(Stage I: share of the samples at each complexity level, 0 = not classified yet; model: the")
-    print("selected_model that served the most samples during the attack, 0 = eq 3.13 fallback mean)\n")
-    print(f"{'scenario':<10} {'forecaster':<32} {'max':>8} {'rms':>8} {'clears after end':>17}  {'Stage I levels 0/1/2/3 %':<26} {'model in attack':>15}")
+    print("selected_model that served the most samples during the attack, 0 = eq 3.13 fallback mean;")
+    print("fallback: the learned stack's share of the classified samples on the eq 3.13 fallback mean)\n")
+    print(f"{'scenario':<10} {'forecaster':<32} {'max':>8} {'rms':>8} {'clears after end':>17}  {'Stage I levels 0/1/2/3 %':<26} {'model in attack':>15} {'fallback':>9}")
     for sc in (1, 2):
         clean = run(Setup(scenario=sc, attack=False, mitigation=False), args.dist)
         for label, number in FORECASTERS.items():
@@ -188,7 +189,9 @@ def main():
             levels = "/".join(f"{100 * np.mean(r.link['complexity_level'] == lv):.0f}" for lv in range(4))
             during = r.link["selected_model"][(r.time >= 3.0) & (r.time < 10.0)].astype(int)
             model = np.bincount(during).argmax()
-            print(f"{'I' if sc == 1 else 'II':<10} {label:<32} {mx:8.3f} {rms:8.3f} {clear_s:>17}  {levels:<26} {model:>15}")
+            classified = r.link["complexity_level"] > 0
+            fallback = f"{100 * np.mean(r.link['selected_model'][classified] == 0):.0f} %" if number == 1 else "-"
+            print(f"{'I' if sc == 1 else 'II':<10} {label:<32} {mx:8.3f} {rms:8.3f} {clear_s:>17}  {levels:<26} {model:>15} {fallback:>9}")
     print(f"\nCSV files and plots: {os.path.abspath(args.out)}")
 
 
