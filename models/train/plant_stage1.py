@@ -157,17 +157,11 @@ def images(windows: np.ndarray, part: str) -> np.ndarray:
 
 
 def fit_tau(conf: np.ndarray, label: np.ndarray, precision: float) -> list:
-    top, top_conf = conf.argmax(axis=1), conf.max(axis=1)
-    taus = []
-    for i in range(conf.shape[1]):
-        chosen = float(TAU_GRID[-1])
-        for tau in TAU_GRID:
-            m = (top == i) & (top_conf >= tau)
-            if m.sum() >= 20 and (label[m] == i).mean() >= precision:
-                chosen = float(tau)
-                break
-        taus.append(chosen)
-    return taus
+    """The benchmark's rule (select.fit_tau) on this grid, with at least 20 windows behind
+    a threshold. Imports torch (select's module): call it after the free runs."""
+    from .select import fit_tau as fit
+
+    return fit(conf, label, precision, min_images=20, grid=TAU_GRID)
 
 
 def rms(x) -> float:

@@ -53,17 +53,19 @@ def assign(names, rmse_by_level: dict, times: dict, epsilon: float) -> list:
     return out
 
 
-def fit_tau(conf: np.ndarray, label: np.ndarray) -> list:
-    """τ_c^i: the smallest threshold at which the validation images classified as level i
-    with confidence >= τ are right at least TAU_PRECISION of the time (eq 3.13)."""
+def fit_tau(conf: np.ndarray, label: np.ndarray, precision: float = TAU_PRECISION, min_images: int = 5,
+            grid: np.ndarray = TAU_GRID) -> list:
+    """τ_c^i: the smallest threshold of `grid` at which the validation images classified as
+    level i with confidence >= τ (at least `min_images` of them) are right at least
+    `precision` of the time (eq 3.13); the grid's last when none is."""
     top = conf.argmax(axis=1)
     top_conf = conf.max(axis=1)
     taus = []
     for i in range(conf.shape[1]):
-        chosen = 0.99
-        for tau in TAU_GRID:
+        chosen = float(grid[-1])
+        for tau in grid:
             m = (top == i) & (top_conf >= tau)
-            if m.sum() >= 5 and (label[m] == i).mean() >= TAU_PRECISION:
+            if m.sum() >= min_images and (label[m] == i).mean() >= precision:
                 chosen = float(tau)
                 break
         taus.append(chosen)
