@@ -6,7 +6,7 @@ the signal only; the link with odometry is left out for all of them, least_squar
 included, so every row covers the same runs), and prints one table:
 
     .venv/bin/python cosim-tests/compare_forecasters.py [--full] [--models DIR] [--label NAME]
-        [--forecasters 0 1 2 ...] [--out DIR] [--table-only]
+        [--forecasters 0 1 2 ...] [--per-hop-oracle] [--out DIR] [--table-only]
 
 Columns: attacked runs, no harm (mitigated max deviation <= unmitigated + 0.02 m), the
 worst harm, the RMS over the attacked runs of the robot's RMS deviation from its no-attack
@@ -16,7 +16,10 @@ whatever the forecaster) as mitigated / unmitigated, the median over the abrupt 
 mitigated / unmitigated max deviation, and, without attack, the largest correction and
 the false-alarm episodes. Default: the smoke subset (two routes, one seed). With two or
 more base models the table ends with their per-run oracle (the best of them in each run,
-in hindsight).
+in hindsight); `--per-hop-oracle` adds the greedy per-hop oracle over the same base models
+(`cargo xtask campaign --oracle ...`: every 6 samples, Stage I's hop, the base model whose
+output over the hop lies nearest the genuine measurement, each candidate run in closed
+loop from the state so far), which costs about as much as all its candidates' rows.
 """
 
 import argparse
@@ -46,18 +49,23 @@ def set_forecasters(models: Path) -> list:
     return [0, 1] + sorted(NUMBERS[n] for n in names)
 
 
-def run(forecaster: int, models: Path, out: Path, full: bool) -> Path:
-    folder = out / str(forecaster)
-    cmd = ["cargo", "xtask", "campaign", "--out", str(folder), "--models", str(models),
-           "--set", f"forecaster={forecaster}"]
+def run(forecaster, models: Path, out: Path, full: bool) -> Path:
+    """One campaign with `forecaster` (a number), or the per-hop oracle over a list of them."""
+    if isinstance(forecaster, list):
+        folder = out / "per-hop-oracle"
+        chosen = ["--oracle", ",".join(map(str, forecaster))]
+    else:
+        folder = out / str(forecaster)
+        chosen = ["--set", f"forecaster={forecaster}"]
+    cmd = ["cargo", "xtask", "campaign", "--out", str(folder), "--models", str(models)] + chosen
     if not full:
         cmd.append("--smoke")
     print("$", " ".join(cmd), file=sys.stderr, flush=True)
     out = subprocess.run(cmd, cwd=REPO, check=True, stdout=subprocess.PIPE, text=True).stdout
-    # The campaign's own last line says how long the runs took.
-    timing = [line for line in out.splitlines() if line.startswith("campaign (")]
-    if timing:
-        print(timing[-1], file=sys.stderr, flush=True)
+    # The campaign's own last lines say what the oracle chose and how long the runs took.
+    for line in out.splitlines():
+        if line.startswith(("campaign (", "oracle: ")):
+            print(line, file=sys.stderr, flush=True)
     return folder
 
 
@@ -98,8 +106,8 @@ def key(r) -> tuple:
 def oracle(folders: dict) -> dict:
     """The per-run oracle: for each attacked run, the single base model (2..9) with the
     lowest RMS deviation in that run, chosen in hindsight. A bound no causal selector
-    reaches; coarser than a per-hop oracle (one model for the whole run), which would need
-    a closed loop per choice."""
+    reaches; coarser than the per-hop oracle (one model for the whole run), and judged on
+    the robot's deviation where the per-hop oracle is judged on the output's error."""
     per_model = {k: {key(r): r for r in rows(f / "attacked.csv")} for k, f in folders.items() if k >= 2}
     runs = next(iter(per_model.values()))
     best = {run: min((m[run] for m in per_model.values()), key=lambda r: float(r["rms_mitigated"])) for run in runs}
@@ -113,7 +121,7 @@ def oracle(folders: dict) -> dict:
     }
 
 
-def table(results: dict, label: str, best: dict | None = None) -> str:
+def table(results: dict, label: str, best: dict | None = None, per_hop: dict | None = None) -> str:
     any_f = next(iter(results.values()))
     lines = [
         f"Forecasters in the loop ({label}; {any_f['runs']} attacked runs on the signal-only links, "
@@ -131,6 +139,12 @@ def table(results: dict, label: str, best: dict | None = None) -> str:
     if best is not None:
         lines.append(f"| per-run oracle: the best base model of each run, in hindsight | {100 * best['no_harm']:.1f} % | "
                      f"{best['worst_harm']:.3f} | {best['rms_mitigated']:.4f} | {best['acted_ratio']:.3f} | | | |")
+    if per_hop is not None:
+        f = per_hop
+        lines.append(f"| per-hop oracle (greedy): the base model nearest the genuine measurement in each hop of 6 samples, "
+                     f"in hindsight | {100 * f['no_harm']:.1f} % | {f['worst_harm']:.3f} | "
+                     f"{f['rms_mitigated']:.4f} | {f['acted_ratio']:.3f} | {f['median_ratio']:.2f} | "
+                     f"{f['clean_correction']:.3f} | {f['clean_episodes']} |")
     return "\n".join(lines)
 
 
@@ -142,6 +156,8 @@ def main():
     p.add_argument("--label", default=None, help="name of the model set in the table")
     p.add_argument("--forecasters", type=int, nargs="*", default=None,
                    help="default: 0, 1 and every base model of the set")
+    p.add_argument("--per-hop-oracle", action="store_true",
+                   help="add the greedy per-hop oracle over the base models among --forecasters")
     p.add_argument("--out", type=Path, default=None, help="default out/forecasters/LABEL")
     p.add_argument("--table-only", action="store_true", help="the table from the runs already in --out")
     a = p.parse_args()
@@ -152,7 +168,14 @@ def main():
     results = {k: figures(f) for k, f in folders.items()}
     # The oracle over the base models needs at least two of them.
     best = oracle(folders) if sum(k >= 2 for k in folders) >= 2 else None
-    text = table(results, f"{label}, {'full' if a.full else 'smoke'}", best)
+    per_hop = None
+    if a.per_hop_oracle:
+        base = [k for k in a.forecasters if k >= 2]
+        if len(base) < 2:
+            p.error("--per-hop-oracle needs at least two base models (2..9) among --forecasters")
+        folder = out / "per-hop-oracle" if a.table_only else run(base, a.models.resolve(), out, a.full)
+        per_hop = figures(folder)
+    text = table(results, f"{label}, {'full' if a.full else 'smoke'}", best, per_hop)
     out.mkdir(parents=True, exist_ok=True)
     (out / "table.md").write_text(text + "\n")
     print(text)

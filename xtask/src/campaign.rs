@@ -1,6 +1,7 @@
-//! `cargo xtask campaign [--smoke] [--out DIR] [--threads N] [--set NAME=VALUE]...`: runs
-//! the no-harm campaign
-//! (`fdi-campaign`; `--set` gives FdiMitigation a parameter value), writes `DIR/attacked.csv`, `DIR/clean.csv` and `DIR/summary.md`
+//! `cargo xtask campaign [--smoke] [--out DIR] [--threads N] [--set NAME=VALUE]... [--oracle
+//! N,N,... [--oracle-hop H] [--oracle-lookahead L]]`: runs the no-harm campaign
+//! (`fdi-campaign`; `--set` gives FdiMitigation a parameter value; `--oracle` runs every
+//! mitigated run as the per-hop oracle over those `forecaster` values), writes `DIR/attacked.csv`, `DIR/clean.csv` and `DIR/summary.md`
 //! (default `DIR` = `out/campaign`, or `out/campaign-smoke`) and prints the summary.
 //! `cargo xtask campaign --trace N FILE [--full] [--set NAME=VALUE]...` writes smoke (or full-campaign) case N's
 //! setup and its mitigated run, sample by sample, with the attacked robot's deviation from
@@ -9,7 +10,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use fdi_campaign::cosim::{deviation, run, Value};
+use fdi_campaign::cosim::{deviation, run, Oracle, Value};
 use fdi_campaign::matrix::{cases, Scope};
 use fdi_campaign::{attacked_setups, campaign, report, twin_setup, Options};
 
@@ -36,7 +37,7 @@ fn trace(index: usize, path: &Path, scope: Scope, options: &Options) -> Result<(
         .get(index)
         .ok_or_else(|| format!("Expected a case index < {}, got {index}", all.len()))?;
     let (setup, unmitigated) = attacked_setups(case, options);
-    let t = run(&setup)?;
+    let t = options.simulate(&setup)?.0;
     let robot = setup.link.attacked_robot();
     let twin = run(&twin_setup(&case.route, case.seed))?;
     let plain = run(&unmitigated)?;
@@ -86,6 +87,19 @@ pub struct CampaignArgs {
     /// `forecaster` leaves the links with odometry out (those models read the signal only).
     #[arg(long, value_name = "DIR")]
     models: Option<PathBuf>,
+    /// Every mitigated run as the greedy per-hop oracle over these `forecaster` values
+    /// (comma-separated, e.g. 2,3,4,5,6,7,8,9): each hop keeps the candidate whose output
+    /// lies nearest the genuine measurement, in hindsight.
+    #[arg(long, value_delimiter = ',', value_name = "N,N,...")]
+    oracle: Option<Vec<i32>>,
+    /// Samples between two choices of the oracle (default 6: the plant set's Stage I hop,
+    /// M - L, where the stack can switch).
+    #[arg(long, default_value_t = 6, value_name = "H")]
+    oracle_hop: usize,
+    /// Samples past each hop over which the oracle also judges a candidate going on alone
+    /// (default 40: 2 s, the default max_mitigation; 0 = the hop alone).
+    #[arg(long, default_value_t = 40, value_name = "L")]
+    oracle_lookahead: usize,
 }
 
 /// `NAME=VALUE`: an integer, a boolean or a real, by how VALUE reads.
@@ -104,6 +118,11 @@ fn parse_setting(kv: &str) -> Result<(String, Value), String> {
 pub fn main(args: CampaignArgs, root: &Path) -> Result<(), String> {
     let mut options = Options {
         models: Some(args.models.unwrap_or_else(|| root.join(crate::FMU_MODELS))),
+        oracle: args.oracle.map(|candidates| Oracle {
+            candidates,
+            hop: args.oracle_hop,
+            lookahead: args.oracle_lookahead,
+        }),
         ..Options::default()
     };
     for (name, value) in args.set {
@@ -134,6 +153,20 @@ pub fn main(args: CampaignArgs, root: &Path) -> Result<(), String> {
     let summary = report::summary(&results);
     write(&out.join("summary.md"), &summary)?;
     println!("{summary}");
+    if !results.oracle_choices.is_empty() {
+        let hops: usize = results.oracle_choices.iter().map(|c| c.1).sum();
+        let decisive: usize = results.oracle_choices.iter().map(|c| c.2).sum();
+        let each: Vec<String> = results
+            .oracle_choices
+            .iter()
+            .map(|(f, n, d)| format!("{f}: {n} ({d})"))
+            .collect();
+        println!(
+            "oracle: {hops} hops, {decisive} decisive (the candidates' hops differed); hops taken per forecaster \
+             (decisive): {}",
+            each.join(", ")
+        );
+    }
     println!(
         "campaign ({}): {} attacked and {} clean cases in {elapsed:.1} s on {threads} threads; wrote {}",
         if smoke { "smoke" } else { "full" },

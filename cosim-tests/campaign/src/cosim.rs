@@ -177,42 +177,94 @@ pub struct Trace {
     pub status: Vec<i32>,
 }
 
-pub fn run(setup: &Setup) -> Result<Trace, String> {
-    let mut plant = Named::<RobotFormation>::new(&setup.plant)?;
-    let mut attack = match &setup.attack {
-        Some(p) => Some(Named::<AttackSource>::new(p)?),
-        None => None,
-    };
-    let mut mitigation = match (&setup.mitigation, &setup.models) {
-        (Some(p), Some(dir)) => Some(Named::initialised(FdiMitigation::with_models(shared_models(dir)), p)?),
-        (Some(p), None) => Some(Named::<FdiMitigation>::new(p)?),
-        (None, _) => None,
-    };
-    let all_links = links();
-    let (j, i, axis) = (setup.link.from - 1, setup.link.to - 1, setup.link.axis);
-    if !all_links.contains(&(j, i)) {
-        return Err(format!("{} does not exist", setup.link.name()));
+impl Trace {
+    /// Appends the samples of `more`.
+    pub fn extend(&mut self, more: Trace) {
+        self.pose.extend(more.pose);
+        self.meas.extend(more.meas);
+        self.y.extend(more.y);
+        self.y_attacked.extend(more.y_attacked);
+        self.y_corrected.extend(more.y_corrected);
+        self.a.extend(more.a);
+        self.alarm.extend(more.alarm);
+        self.status.extend(more.status);
     }
-    let (ay, ay_att, aa) = match &attack {
-        Some(m) => (m.vr("y")?, m.vr("y_attacked")?, m.vr("a")?),
-        None => (0, 0, 0),
-    };
-    let mvr = match &mitigation {
-        Some(m) => Some((
-            m.vr("y_measured")?,
-            m.vr("aux_rate")?,
-            m.vr("y_corrected")?,
-            m.vr("alarm")?,
-            m.has("status").then(|| m.vr("status")).transpose()?,
-        )),
-        None => None,
-    };
-    let odom = ["vx_odom", "vy_odom"][axis];
-    let steps = (setup.stop_time / STEP).round() as usize;
-    let mut tr = Trace::default();
-    for k in 0..steps {
+}
+
+/// FdiMitigation's variable references the master reads and writes.
+#[derive(Clone, Copy)]
+struct MitigationVrs {
+    y: u32,
+    aux: u32,
+    corrected: u32,
+    alarm: u32,
+    status: Option<u32>,
+}
+
+/// The three models of one run, coupled: one [`Loop::step`] per communication point.
+struct Loop {
+    plant: Named<RobotFormation>,
+    attack: Option<Named<AttackSource>>,
+    mitigation: Option<(Named<FdiMitigation>, MitigationVrs)>,
+    /// AttackSource's `y`, `y_attacked`, `a`.
+    attack_vrs: (u32, u32, u32),
+    /// The attacked link: sending robot, receiving robot (0-based), axis.
+    link: (usize, usize, usize),
+    odom: &'static str,
+    all_links: Vec<(usize, usize)>,
+}
+
+impl Loop {
+    fn new(setup: &Setup) -> Result<Self, String> {
+        let plant = Named::<RobotFormation>::new(&setup.plant)?;
+        let attack = match &setup.attack {
+            Some(p) => Some(Named::<AttackSource>::new(p)?),
+            None => None,
+        };
+        let mitigation = match (&setup.mitigation, &setup.models) {
+            (Some(p), Some(dir)) => Some(Named::initialised(FdiMitigation::with_models(shared_models(dir)), p)?),
+            (Some(p), None) => Some(Named::<FdiMitigation>::new(p)?),
+            (None, _) => None,
+        };
+        let all_links = links();
+        let link = (setup.link.from - 1, setup.link.to - 1, setup.link.axis);
+        if !all_links.contains(&(link.0, link.1)) {
+            return Err(format!("{} does not exist", setup.link.name()));
+        }
+        let attack_vrs = match &attack {
+            Some(m) => (m.vr("y")?, m.vr("y_attacked")?, m.vr("a")?),
+            None => (0, 0, 0),
+        };
+        let mitigation = match mitigation {
+            Some(m) => {
+                let vrs = MitigationVrs {
+                    y: m.vr("y_measured")?,
+                    aux: m.vr("aux_rate")?,
+                    corrected: m.vr("y_corrected")?,
+                    alarm: m.vr("alarm")?,
+                    status: m.has("status").then(|| m.vr("status")).transpose()?,
+                };
+                Some((m, vrs))
+            }
+            None => None,
+        };
+        Ok(Loop {
+            plant,
+            attack,
+            mitigation,
+            attack_vrs,
+            link,
+            odom: ["vx_odom", "vy_odom"][link.2],
+            all_links,
+        })
+    }
+
+    /// Communication point `k`: reads the sensors, routes the attacked link through the
+    /// attack and the mitigation, wires every link, records, then steps the three models.
+    fn step(&mut self, k: usize, tr: &mut Trace) -> Result<(), String> {
         let t = k as f64 * STEP;
-        let p = &plant.model;
+        let (j, i, axis) = self.link;
+        let p = &self.plant.model;
         tr.pose.push(std::array::from_fn(|r| {
             [p.get_real(output_vr(r, "x")), p.get_real(output_vr(r, "y"))]
         }));
@@ -221,28 +273,29 @@ pub fn run(setup: &Setup) -> Result<Trace, String> {
         tr.meas.push(meas);
         let y = meas[j][axis];
         let (mut y_att, mut a) = (y, 0.0);
-        if let Some(m) = attack.as_mut() {
+        if let Some(m) = self.attack.as_mut() {
+            let (ay, ay_att, aa) = self.attack_vrs;
             m.model.set_real(ay, y).map_err(|e| e.to_string())?;
             y_att = m.model.get_real(ay_att);
             a = m.model.get_real(aa);
         }
         let (mut y_cor, mut alarm, mut status) = (y_att, false, 0);
-        if let (Some(m), Some((vy, vu, vc, valarm, vstatus))) = (mitigation.as_mut(), mvr) {
-            let aux = plant.model.get_real(output_vr(j, odom));
-            m.model.set_real(vy, y_att).map_err(|e| e.to_string())?;
-            m.model.set_real(vu, aux).map_err(|e| e.to_string())?;
-            y_cor = m.model.get_real(vc);
-            alarm = m.model.get_boolean(valarm);
-            status = vstatus.map_or(0, |v| m.model.get_integer(v));
+        if let Some((m, v)) = self.mitigation.as_mut() {
+            let aux = self.plant.model.get_real(output_vr(j, self.odom));
+            m.model.set_real(v.y, y_att).map_err(|e| e.to_string())?;
+            m.model.set_real(v.aux, aux).map_err(|e| e.to_string())?;
+            y_cor = m.model.get_real(v.corrected);
+            alarm = m.model.get_boolean(v.alarm);
+            status = v.status.map_or(0, |s| m.model.get_integer(s));
         }
-        for &(from, to) in &all_links {
+        for &(from, to) in &self.all_links {
             for ax in 0..2 {
                 let v = if (from, to, ax) == (j, i, axis) {
                     y_cor
                 } else {
                     meas[from][ax]
                 };
-                plant
+                self.plant
                     .model
                     .set_real(link_vr(from, to, ax), v)
                     .map_err(|e| e.to_string())?;
@@ -254,15 +307,169 @@ pub fn run(setup: &Setup) -> Result<Trace, String> {
         tr.a.push(a);
         tr.alarm.push(alarm);
         tr.status.push(status);
-        plant.model.do_step(t, STEP, &NoLog).map_err(|e| e.to_string())?;
-        if let Some(m) = attack.as_mut() {
+        self.plant.model.do_step(t, STEP, &NoLog).map_err(|e| e.to_string())?;
+        if let Some(m) = self.attack.as_mut() {
             m.model.do_step(t, STEP, &NoLog).map_err(|e| e.to_string())?;
         }
-        if let Some(m) = mitigation.as_mut() {
+        if let Some((m, _)) = self.mitigation.as_mut() {
             m.model.do_step(t, STEP, &NoLog).map_err(|e| e.to_string())?;
         }
+        Ok(())
+    }
+
+    /// Takes over `other`'s state: what each model computed, through the models' own FMU
+    /// state (the inputs are set again at every step, the parameters are this loop's).
+    fn copy_from(&mut self, other: &Loop) -> Result<(), String> {
+        fn copy<M: FmuModel>(to: &mut M, from: &M) -> Result<(), String> {
+            match from.dynamic() {
+                Some(d) => to.restore(d).map_err(|e| format!("{}: {e}", M::info().model_name)),
+                None => Ok(()),
+            }
+        }
+        copy(&mut self.plant.model, &other.plant.model)?;
+        if let (Some(to), Some(from)) = (self.attack.as_mut(), other.attack.as_ref()) {
+            copy(&mut to.model, &from.model)?;
+        }
+        if let (Some((to, _)), Some((from, _))) = (self.mitigation.as_mut(), other.mitigation.as_ref()) {
+            copy(&mut to.model, &from.model)?;
+        }
+        Ok(())
+    }
+}
+
+pub fn run(setup: &Setup) -> Result<Trace, String> {
+    let mut l = Loop::new(setup)?;
+    let mut tr = Trace::default();
+    for k in 0..steps(setup) {
+        l.step(k, &mut tr)?;
     }
     Ok(tr)
+}
+
+fn steps(setup: &Setup) -> usize {
+    (setup.stop_time / STEP).round() as usize
+}
+
+/// The per-hop oracle: FdiMitigation's `forecaster` chosen again every `hop` samples
+/// among `candidates`, in hindsight.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Oracle {
+    /// `forecaster` values (e.g. the base models 2..=9).
+    pub candidates: Vec<i32>,
+    /// Samples between two choices (Stage I's hop, `M − L`, is where the stack can switch).
+    pub hop: usize,
+    /// Samples past the hop over which each candidate is also judged, going on alone (the
+    /// alarm's bound, `max_mitigation`, is how far a free run's choice reaches).
+    pub lookahead: usize,
+}
+
+/// One hop of an oracle run: the candidate taken (its `forecaster` value) and whether the
+/// candidates' hops differed at all (when nothing is mitigated they are all the same).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Choice {
+    pub forecaster: i32,
+    pub decisive: bool,
+}
+
+/// Sum of squares of `y_corrected − y`: how far the output was from the genuine measurement.
+pub fn output_error(t: &Trace) -> f64 {
+    t.y_corrected.iter().zip(&t.y).map(|(c, y)| (c - y).powi(2)).sum()
+}
+
+/// A greedy per-hop oracle in closed loop. At the start of each hop every candidate takes
+/// over the state of the loop so far (plant, attack, and the mitigation through its FMU
+/// state) and runs the hop with its own forecaster. Where the hops differ, each candidate
+/// also runs on alone for `lookahead` samples from its hop's end, and the candidate whose
+/// output lies nearest the genuine measurement over its hop and lookahead (least squares)
+/// is kept for the hop; where they do not, and on ties, the candidate of the previous hop
+/// stays (the first one at the start). So each hop's model is the one that wins the next
+/// `hop + lookahead` samples in hindsight, the label the plant's Stage I learns, but
+/// chosen in the loop. Greedy: a choice knows its own future alone, not the choices to
+/// come, so it bounds what a per-hop selector of that label reaches, not what any sequence
+/// of choices could. The setup's own `forecaster` is replaced by each candidate's. Returns
+/// the run's trace, as [`run`] gives it, and the choice made at each hop.
+pub fn run_oracle(setup: &Setup, oracle: &Oracle) -> Result<(Trace, Vec<Choice>), String> {
+    if oracle.candidates.is_empty() || oracle.hop == 0 {
+        return Err("an oracle needs candidates and a hop of at least one sample".into());
+    }
+    let base = setup
+        .mitigation
+        .as_ref()
+        .ok_or("an oracle needs FdiMitigation in the link")?;
+    let loops_of = |c: i32| {
+        let mut p: Vec<_> = base.iter().copied().filter(|&(n, _)| n != "forecaster").collect();
+        p.push(("forecaster", Value::Int(c)));
+        Loop::new(&Setup {
+            mitigation: Some(p),
+            ..setup.clone()
+        })
+    };
+    let mut loops = oracle
+        .candidates
+        .iter()
+        .map(|&c| loops_of(c))
+        .collect::<Result<Vec<_>, _>>()?;
+    // Where each candidate looks ahead, leaving its hop's end as it is.
+    let mut scouts = match oracle.lookahead {
+        0 => Vec::new(),
+        _ => oracle
+            .candidates
+            .iter()
+            .map(|&c| loops_of(c))
+            .collect::<Result<Vec<_>, _>>()?,
+    };
+    let (steps, mut chosen) = (steps(setup), 0);
+    let mut tr = Trace::default();
+    let mut choices = Vec::new();
+    for k0 in (0..steps).step_by(oracle.hop) {
+        let end = (k0 + oracle.hop).min(steps);
+        for c in (0..loops.len()).filter(|&c| c != chosen) {
+            let (to, from) = pair(&mut loops, c, chosen);
+            to.copy_from(from)?;
+        }
+        let mut hops = Vec::with_capacity(loops.len());
+        for l in &mut loops {
+            let mut hop = Trace::default();
+            for k in k0..end {
+                l.step(k, &mut hop)?;
+            }
+            hops.push((output_error(&hop), hop));
+        }
+        let first = hops[0].0.to_bits();
+        let decisive = hops.iter().any(|(e, _)| e.to_bits() != first);
+        let mut scores: Vec<f64> = hops.iter().map(|(e, _)| *e).collect();
+        if decisive {
+            for (c, scout) in scouts.iter_mut().enumerate() {
+                scout.copy_from(&loops[c])?;
+                let mut ahead = Trace::default();
+                for k in end..(end + oracle.lookahead).min(steps) {
+                    scout.step(k, &mut ahead)?;
+                }
+                scores[c] += output_error(&ahead);
+            }
+        }
+        let least = scores.iter().copied().fold(f64::INFINITY, f64::min);
+        if scores[chosen] != least {
+            chosen = scores.iter().position(|&e| e == least).unwrap_or(0);
+        }
+        tr.extend(hops.swap_remove(chosen).1);
+        choices.push(Choice {
+            forecaster: oracle.candidates[chosen],
+            decisive,
+        });
+    }
+    Ok((tr, choices))
+}
+
+/// `loops[a]` mutably and `loops[b]` shared, `a ≠ b`.
+fn pair(loops: &mut [Loop], a: usize, b: usize) -> (&mut Loop, &Loop) {
+    if a < b {
+        let (lo, hi) = loops.split_at_mut(b);
+        (&mut lo[a], &hi[0])
+    } else {
+        let (lo, hi) = loops.split_at_mut(a);
+        (&mut hi[0], &lo[b])
+    }
 }
 
 /// Distance between one robot's true paths in two runs, per sample.

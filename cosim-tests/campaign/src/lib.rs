@@ -23,7 +23,7 @@ use std::collections::HashMap;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
-use cosim::{run, Setup, Trace, Value};
+use cosim::{run, run_oracle, Choice, Oracle, Setup, Trace, Value};
 use matrix::{Case, LinkCase, Route, Scope};
 use metrics::{attack_figures, clean_figures, AttackFigures, CleanFigures};
 
@@ -55,15 +55,28 @@ pub struct Options {
     pub mitigation: Vec<(&'static str, Value)>,
     /// The learned models' folder given to FdiMitigation (see [`cosim::Setup::models`]).
     pub models: Option<std::path::PathBuf>,
+    /// Every run with the mitigation as the per-hop oracle over these forecasters instead
+    /// ([`cosim::run_oracle`]).
+    pub oracle: Option<Oracle>,
 }
 
 impl Options {
     /// Whether a learned forecaster is set (`forecaster` ≠ 0): those read the signal only,
     /// so the links with odometry are left out of the matrix.
     pub fn learned(&self) -> bool {
+        let learned = |&c: &i32| c != 0;
         self.mitigation
             .iter()
             .any(|&(name, value)| name == "forecaster" && value != Value::Int(0))
+            || self.oracle.as_ref().is_some_and(|o| o.candidates.iter().any(learned))
+    }
+
+    /// A run with the mitigation in the loop: plain, or the per-hop oracle's.
+    pub fn simulate(&self, setup: &Setup) -> Result<(Trace, Vec<Choice>), String> {
+        match &self.oracle {
+            Some(o) => run_oracle(setup, o),
+            None => run(setup).map(|t| (t, Vec::new())),
+        }
     }
 
     fn runs(&self, link: &LinkCase) -> bool {
@@ -162,6 +175,9 @@ pub fn parallel<T: Sync, R: Send>(items: &[T], threads: usize, f: impl Fn(&T) ->
 pub struct Results {
     pub attacked: Vec<(Case, AttackFigures)>,
     pub clean: Vec<(CleanCase, CleanFigures)>,
+    /// With [`Options::oracle`]: per candidate, the hops it was chosen for over every run,
+    /// and of those the decisive ones (where the candidates' hops differed).
+    pub oracle_choices: Vec<(i32, usize, usize)>,
 }
 
 pub fn campaign(scope: Scope, threads: usize, options: &Options) -> Result<Results, String> {
@@ -181,40 +197,67 @@ pub fn campaign(scope: Scope, threads: usize, options: &Options) -> Result<Resul
         .into_iter()
         .filter(|c| options.runs(&c.link))
         .collect();
-    let attacked = parallel(&cases, threads, |case| -> Result<AttackFigures, String> {
-        let (m, u) = attacked_setups(case, options);
-        let (m, u) = (run(&m)?, run(&u)?);
-        Ok(attack_figures(
-            &m,
-            &u,
-            twin[&(case.route.preset, case.seed)],
-            case.link.link.attacked_robot(),
-            case.t_start(),
-            case.t_stop(),
-        ))
-    });
+    let attacked = parallel(
+        &cases,
+        threads,
+        |case| -> Result<(AttackFigures, Vec<Choice>), String> {
+            let (m, u) = attacked_setups(case, options);
+            let ((m, choices), u) = (options.simulate(&m)?, run(&u)?);
+            let figures = attack_figures(
+                &m,
+                &u,
+                twin[&(case.route.preset, case.seed)],
+                case.link.link.attacked_robot(),
+                case.t_start(),
+                case.t_stop(),
+            );
+            Ok((figures, choices))
+        },
+    );
     let clean_list: Vec<CleanCase> = clean_cases(scope)
         .into_iter()
         .filter(|c| options.runs(&c.link))
         .collect();
-    let clean = parallel(&clean_list, threads, |c| -> Result<CleanFigures, String> {
-        let m = run(&clean_setup(&c.route, &c.link, c.seed, options))?;
-        Ok(clean_figures(
-            &m,
-            twin[&(c.route.preset, c.seed)],
-            c.link.link.attacked_robot(),
-        ))
-    });
+    let clean = parallel(
+        &clean_list,
+        threads,
+        |c| -> Result<(CleanFigures, Vec<Choice>), String> {
+            let (m, choices) = options.simulate(&clean_setup(&c.route, &c.link, c.seed, options))?;
+            let figures = clean_figures(&m, twin[&(c.route.preset, c.seed)], c.link.link.attacked_robot());
+            Ok((figures, choices))
+        },
+    );
+    fn keep<C, F>(
+        items: Vec<C>,
+        runs: Vec<Result<(F, Vec<Choice>), String>>,
+        all: &mut Vec<Choice>,
+    ) -> Result<Vec<(C, F)>, String> {
+        items
+            .into_iter()
+            .zip(runs)
+            .map(|(c, r)| {
+                r.map(|(f, choices)| {
+                    all.extend(choices);
+                    (c, f)
+                })
+            })
+            .collect()
+    }
+    let mut all_choices = Vec::new();
+    let attacked = keep(cases, attacked, &mut all_choices)?;
+    let clean = keep(clean_list, clean, &mut all_choices)?;
+    let oracle_choices = options
+        .oracle
+        .iter()
+        .flat_map(|o| o.candidates.iter())
+        .map(|&c| {
+            let taken = all_choices.iter().filter(|h| h.forecaster == c);
+            (c, taken.clone().count(), taken.filter(|h| h.decisive).count())
+        })
+        .collect();
     Ok(Results {
-        attacked: cases
-            .into_iter()
-            .zip(attacked)
-            .map(|(c, f)| f.map(|f| (c, f)))
-            .collect::<Result<_, _>>()?,
-        clean: clean_list
-            .into_iter()
-            .zip(clean)
-            .map(|(c, f)| f.map(|f| (c, f)))
-            .collect::<Result<_, _>>()?,
+        attacked,
+        clean,
+        oracle_choices,
     })
 }
