@@ -16,10 +16,12 @@ whatever the forecaster) as mitigated / unmitigated, the median over the abrupt 
 mitigated / unmitigated max deviation, and, without attack, the largest correction and
 the false-alarm episodes. Default: the smoke subset (two routes, one seed). With two or
 more base models the table ends with their per-run oracle (the best of them in each run,
-in hindsight); `--per-hop-oracle` adds the greedy per-hop oracle over the same base models
-(`cargo xtask campaign --oracle ...`: every 6 samples, Stage I's hop, the base model whose
-output over the hop lies nearest the genuine measurement, each candidate run in closed
-loop from the state so far), which costs about as much as all its candidates' rows.
+in hindsight); `--per-hop-oracle` adds the greedy per-hop oracle over the same base models,
+twice (`cargo xtask campaign --oracle ... --oracle-judge output|deviation`: every 6
+samples, Stage I's hop, each candidate runs in closed loop from the state so far, and the
+one whose output lies nearest the genuine measurement, or whose robot lies nearest its
+no-attack path, over the hop and the 2 s after it is kept), each costing about as much as
+all its candidates' rows.
 """
 
 import argparse
@@ -49,11 +51,17 @@ def set_forecasters(models: Path) -> list:
     return [0, 1] + sorted(NUMBERS[n] for n in names)
 
 
+def oracle_folder(out: Path, judge: str) -> Path:
+    return out / ("per-hop-oracle" if judge == "output" else f"per-hop-oracle-{judge}")
+
+
 def run(forecaster, models: Path, out: Path, full: bool) -> Path:
-    """One campaign with `forecaster` (a number), or the per-hop oracle over a list of them."""
-    if isinstance(forecaster, list):
-        folder = out / "per-hop-oracle"
-        chosen = ["--oracle", ",".join(map(str, forecaster))]
+    """One campaign with `forecaster` (a number), or the per-hop oracle (a list of them and
+    the judge)."""
+    if isinstance(forecaster, tuple):
+        candidates, judge = forecaster
+        folder = oracle_folder(out, judge)
+        chosen = ["--oracle", ",".join(map(str, candidates)), "--oracle-judge", judge]
     else:
         folder = out / str(forecaster)
         chosen = ["--set", f"forecaster={forecaster}"]
@@ -139,10 +147,11 @@ def table(results: dict, label: str, best: dict | None = None, per_hop: dict | N
     if best is not None:
         lines.append(f"| per-run oracle: the best base model of each run, in hindsight | {100 * best['no_harm']:.1f} % | "
                      f"{best['worst_harm']:.3f} | {best['rms_mitigated']:.4f} | {best['acted_ratio']:.3f} | | | |")
-    if per_hop is not None:
-        f = per_hop
-        lines.append(f"| per-hop oracle (greedy): the base model nearest the genuine measurement in each hop of 6 samples, "
-                     f"in hindsight | {100 * f['no_harm']:.1f} % | {f['worst_harm']:.3f} | "
+    what = {"output": "the output nearest the genuine measurement",
+            "deviation": "the robot nearest its no-attack path"}
+    for judge, f in (per_hop or {}).items():
+        lines.append(f"| per-hop oracle (greedy): in each hop of 6 samples the base model with {what[judge]} "
+                     f"over the hop and the 2 s after, in hindsight | {100 * f['no_harm']:.1f} % | {f['worst_harm']:.3f} | "
                      f"{f['rms_mitigated']:.4f} | {f['acted_ratio']:.3f} | {f['median_ratio']:.2f} | "
                      f"{f['clean_correction']:.3f} | {f['clean_episodes']} |")
     return "\n".join(lines)
@@ -173,8 +182,11 @@ def main():
         base = [k for k in a.forecasters if k >= 2]
         if len(base) < 2:
             p.error("--per-hop-oracle needs at least two base models (2..9) among --forecasters")
-        folder = out / "per-hop-oracle" if a.table_only else run(base, a.models.resolve(), out, a.full)
-        per_hop = figures(folder)
+        per_hop = {}
+        for judge in ("output", "deviation"):
+            folder = (oracle_folder(out, judge) if a.table_only
+                      else run((base, judge), a.models.resolve(), out, a.full))
+            per_hop[judge] = figures(folder)
     text = table(results, f"{label}, {'full' if a.full else 'smoke'}", best, per_hop)
     out.mkdir(parents=True, exist_ok=True)
     (out / "table.md").write_text(text + "\n")

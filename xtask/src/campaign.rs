@@ -1,5 +1,6 @@
 //! `cargo xtask campaign [--smoke] [--out DIR] [--threads N] [--set NAME=VALUE]... [--oracle
-//! N,N,... [--oracle-hop H] [--oracle-lookahead L]]`: runs the no-harm campaign
+//! N,N,... [--oracle-hop H] [--oracle-lookahead L]
+//! [--oracle-judge output|deviation]]`: runs the no-harm campaign
 //! (`fdi-campaign`; `--set` gives FdiMitigation a parameter value; `--oracle` runs every
 //! mitigated run as the per-hop oracle over those `forecaster` values), writes `DIR/attacked.csv`, `DIR/clean.csv` and `DIR/summary.md`
 //! (default `DIR` = `out/campaign`, or `out/campaign-smoke`) and prints the summary.
@@ -10,7 +11,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use fdi_campaign::cosim::{deviation, run, Oracle, Value};
+use fdi_campaign::cosim::{deviation, run, Judge, Oracle, Value};
 use fdi_campaign::matrix::{cases, Scope};
 use fdi_campaign::{attacked_setups, campaign, report, twin_setup, Options};
 
@@ -37,9 +38,9 @@ fn trace(index: usize, path: &Path, scope: Scope, options: &Options) -> Result<(
         .get(index)
         .ok_or_else(|| format!("Expected a case index < {}, got {index}", all.len()))?;
     let (setup, unmitigated) = attacked_setups(case, options);
-    let t = options.simulate(&setup)?.0;
     let robot = setup.link.attacked_robot();
     let twin = run(&twin_setup(&case.route, case.seed))?;
+    let t = options.simulate(&setup, &twin)?.0;
     let plain = run(&unmitigated)?;
     let doc = serde_json::json!({
         "case": format!("{} / {} / {} / {} / seed {}", case.route.name, case.link.name, case.attack.name, case.timing.name(), case.seed),
@@ -100,6 +101,10 @@ pub struct CampaignArgs {
     /// (default 40: 2 s, the default max_mitigation; 0 = the hop alone).
     #[arg(long, default_value_t = 40, value_name = "L")]
     oracle_lookahead: usize,
+    /// What the oracle keeps a hop for: the output nearest the genuine measurement
+    /// (output), or the attacked robot nearest its no-attack twin (deviation).
+    #[arg(long, default_value = "output", value_parser = ["output", "deviation"])]
+    oracle_judge: String,
 }
 
 /// `NAME=VALUE`: an integer, a boolean or a real, by how VALUE reads.
@@ -122,6 +127,11 @@ pub fn main(args: CampaignArgs, root: &Path) -> Result<(), String> {
             candidates,
             hop: args.oracle_hop,
             lookahead: args.oracle_lookahead,
+            judge: if args.oracle_judge == "deviation" {
+                Judge::Deviation
+            } else {
+                Judge::Output
+            },
         }),
         ..Options::default()
     };

@@ -361,6 +361,33 @@ pub struct Oracle {
     /// Samples past the hop over which each candidate is also judged, going on alone (the
     /// alarm's bound, `max_mitigation`, is how far a free run's choice reaches).
     pub lookahead: usize,
+    pub judge: Judge,
+}
+
+/// What the oracle keeps a hop for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Judge {
+    /// The output nearest the genuine measurement (the forecaster's own measure).
+    Output,
+    /// The attacked robot nearest its path in the no-attack twin (the loop's measure).
+    Deviation,
+}
+
+impl Judge {
+    /// Sum of squares over `t`, whose first sample is communication point `k0`: of
+    /// `y_corrected − y`, or of the attacked robot's distance from its place in `twin`.
+    fn score(self, t: &Trace, k0: usize, twin: Option<(&Trace, usize)>) -> f64 {
+        match (self, twin) {
+            (Judge::Output, _) => output_error(t),
+            (Judge::Deviation, Some((twin, robot))) => t
+                .pose
+                .iter()
+                .zip(&twin.pose[k0..])
+                .map(|(p, q)| (p[robot][0] - q[robot][0]).powi(2) + (p[robot][1] - q[robot][1]).powi(2))
+                .sum(),
+            (Judge::Deviation, None) => f64::NAN,
+        }
+    }
 }
 
 /// One hop of an oracle run: the candidate taken (its `forecaster` value) and whether the
@@ -380,17 +407,26 @@ pub fn output_error(t: &Trace) -> f64 {
 /// over the state of the loop so far (plant, attack, and the mitigation through its FMU
 /// state) and runs the hop with its own forecaster. Where the hops differ, each candidate
 /// also runs on alone for `lookahead` samples from its hop's end, and the candidate whose
-/// output lies nearest the genuine measurement over its hop and lookahead (least squares)
-/// is kept for the hop; where they do not, and on ties, the candidate of the previous hop
-/// stays (the first one at the start). So each hop's model is the one that wins the next
-/// `hop + lookahead` samples in hindsight, the label the plant's Stage I learns, but
-/// chosen in the loop. Greedy: a choice knows its own future alone, not the choices to
+/// output lies nearest the genuine measurement over its hop and lookahead (least squares;
+/// with [`Judge::Deviation`], whose robot lies nearest its path in `twin`, the no-attack
+/// run of the same plant: the twin's trace and the attacked robot, 0-based) is kept for
+/// the hop; where they do not, and on ties, the candidate of the previous hop stays (the
+/// first one at the start). So each hop's model is the one that wins the next `hop +
+/// lookahead` samples in hindsight (on the output: the label the plant's Stage I learns),
+/// but chosen in the loop. Greedy: a choice knows its own future alone, not the choices to
 /// come, so it bounds what a per-hop selector of that label reaches, not what any sequence
 /// of choices could. The setup's own `forecaster` is replaced by each candidate's. Returns
 /// the run's trace, as [`run`] gives it, and the choice made at each hop.
-pub fn run_oracle(setup: &Setup, oracle: &Oracle) -> Result<(Trace, Vec<Choice>), String> {
+pub fn run_oracle(
+    setup: &Setup,
+    oracle: &Oracle,
+    twin: Option<(&Trace, usize)>,
+) -> Result<(Trace, Vec<Choice>), String> {
     if oracle.candidates.is_empty() || oracle.hop == 0 {
         return Err("an oracle needs candidates and a hop of at least one sample".into());
+    }
+    if oracle.judge == Judge::Deviation && twin.is_none_or(|(t, r)| t.pose.len() < steps(setup) || r >= N) {
+        return Err("an oracle judged on the deviation needs the no-attack twin's whole run and a robot".into());
     }
     let base = setup
         .mitigation
@@ -433,10 +469,10 @@ pub fn run_oracle(setup: &Setup, oracle: &Oracle) -> Result<(Trace, Vec<Choice>)
             for k in k0..end {
                 l.step(k, &mut hop)?;
             }
-            hops.push((output_error(&hop), hop));
+            hops.push((oracle.judge.score(&hop, k0, twin), hop));
         }
-        let first = hops[0].0.to_bits();
-        let decisive = hops.iter().any(|(e, _)| e.to_bits() != first);
+        let first = &hops[0].1.y_corrected;
+        let decisive = hops.iter().any(|(_, h)| h.y_corrected != *first);
         let mut scores: Vec<f64> = hops.iter().map(|(e, _)| *e).collect();
         if decisive {
             for (c, scout) in scouts.iter_mut().enumerate() {
@@ -445,7 +481,7 @@ pub fn run_oracle(setup: &Setup, oracle: &Oracle) -> Result<(Trace, Vec<Choice>)
                 for k in end..(end + oracle.lookahead).min(steps) {
                     scout.step(k, &mut ahead)?;
                 }
-                scores[c] += output_error(&ahead);
+                scores[c] += oracle.judge.score(&ahead, end, twin);
             }
         }
         let least = scores.iter().copied().fold(f64::INFINITY, f64::min);

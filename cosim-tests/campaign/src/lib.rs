@@ -71,10 +71,11 @@ impl Options {
             || self.oracle.as_ref().is_some_and(|o| o.candidates.iter().any(learned))
     }
 
-    /// A run with the mitigation in the loop: plain, or the per-hop oracle's.
-    pub fn simulate(&self, setup: &Setup) -> Result<(Trace, Vec<Choice>), String> {
+    /// A run with the mitigation in the loop: plain, or the per-hop oracle's (`twin`: the
+    /// no-attack run of the same route and seed, for an oracle judged on the deviation).
+    pub fn simulate(&self, setup: &Setup, twin: &Trace) -> Result<(Trace, Vec<Choice>), String> {
         match &self.oracle {
-            Some(o) => run_oracle(setup, o),
+            Some(o) => run_oracle(setup, o, Some((twin, setup.link.attacked_robot()))),
             None => run(setup).map(|t| (t, Vec::new())),
         }
     }
@@ -202,11 +203,12 @@ pub fn campaign(scope: Scope, threads: usize, options: &Options) -> Result<Resul
         threads,
         |case| -> Result<(AttackFigures, Vec<Choice>), String> {
             let (m, u) = attacked_setups(case, options);
-            let ((m, choices), u) = (options.simulate(&m)?, run(&u)?);
+            let twin = twin[&(case.route.preset, case.seed)];
+            let ((m, choices), u) = (options.simulate(&m, twin)?, run(&u)?);
             let figures = attack_figures(
                 &m,
                 &u,
-                twin[&(case.route.preset, case.seed)],
+                twin,
                 case.link.link.attacked_robot(),
                 case.t_start(),
                 case.t_stop(),
@@ -222,8 +224,9 @@ pub fn campaign(scope: Scope, threads: usize, options: &Options) -> Result<Resul
         &clean_list,
         threads,
         |c| -> Result<(CleanFigures, Vec<Choice>), String> {
-            let (m, choices) = options.simulate(&clean_setup(&c.route, &c.link, c.seed, options))?;
-            let figures = clean_figures(&m, twin[&(c.route.preset, c.seed)], c.link.link.attacked_robot());
+            let twin = twin[&(c.route.preset, c.seed)];
+            let (m, choices) = options.simulate(&clean_setup(&c.route, &c.link, c.seed, options), twin)?;
+            let figures = clean_figures(&m, twin, c.link.link.attacked_robot());
             Ok((figures, choices))
         },
     );

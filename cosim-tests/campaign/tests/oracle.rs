@@ -4,9 +4,13 @@
 
 use std::path::PathBuf;
 
-use fdi_campaign::cosim::{output_error, run, run_oracle, Oracle, Setup, Value};
+use fdi_campaign::cosim::{deviation, output_error, run, run_oracle, Judge, Oracle, Setup, Trace, Value};
 use fdi_campaign::matrix::{cases, Scope};
 use fdi_campaign::{attacked_setups, Options};
+
+fn squares(x: &[f64]) -> f64 {
+    x.iter().map(|d| d * d).sum()
+}
 
 /// The 4 m chirp on the leader's own sensor, signal only, from 3 s on the straight route:
 /// the alarm rises and the forecaster's free run is the output.
@@ -24,6 +28,16 @@ fn chirp_case(options: &Options) -> Setup {
     // The chirp and what follows it are enough.
     mitigated.stop_time = 15.0;
     mitigated
+}
+
+/// The no-attack run of the chirp case's plant.
+fn chirp_twin(setup: &Setup) -> Trace {
+    run(&Setup {
+        attack: None,
+        mitigation: None,
+        ..setup.clone()
+    })
+    .unwrap()
 }
 
 fn with_forecaster(setup: &Setup, forecaster: i32) -> Setup {
@@ -49,8 +63,9 @@ fn twins_agree(setup: &Setup, forecaster: i32) {
             candidates: vec![forecaster, forecaster],
             hop,
             lookahead: 40,
+            judge: Judge::Output,
         };
-        let (trace, choices) = run_oracle(setup, &oracle).unwrap();
+        let (trace, choices) = run_oracle(setup, &oracle, None).unwrap();
         assert_eq!(choices.len(), plain.y.len().div_ceil(hop));
         let decisive = choices.iter().filter(|c| c.decisive).count();
         assert_eq!(
@@ -88,8 +103,9 @@ fn the_oracle_chooses_where_the_forecasters_differ() {
         candidates: vec![9, 8],
         hop: 6,
         lookahead: 40,
+        judge: Judge::Output,
     };
-    let (trace, choices) = run_oracle(&setup, &oracle).unwrap();
+    let (trace, choices) = run_oracle(&setup, &oracle, None).unwrap();
     let decisive: Vec<_> = choices.iter().filter(|c| c.decisive).collect();
     assert!(!decisive.is_empty(), "the free runs differ in the alarm");
     // Where nothing is mitigated the hops are alike: the chirp is 7 s of a 15 s run.
@@ -120,6 +136,38 @@ fn the_oracle_chooses_where_the_forecasters_differ() {
 }
 
 #[test]
+fn judged_on_the_deviation_the_oracle_keeps_the_robot_nearer_its_path() {
+    let options = Options {
+        models: Some(plant_models()),
+        ..Options::default()
+    };
+    let setup = chirp_case(&options);
+    let twin = chirp_twin(&setup);
+    let robot = setup.link.attacked_robot();
+    let oracle = Oracle {
+        candidates: vec![9, 8],
+        hop: 6,
+        lookahead: 40,
+        judge: Judge::Deviation,
+    };
+    let (trace, choices) = run_oracle(&setup, &oracle, Some((&twin, robot))).unwrap();
+    assert!(choices.iter().any(|c| c.decisive));
+    let alone: Vec<f64> = [9, 8]
+        .iter()
+        .map(|&f| squares(&deviation(&run(&with_forecaster(&setup, f)).unwrap(), &twin, robot)))
+        .collect();
+    let oracle_dev = squares(&deviation(&trace, &twin, robot));
+    assert!(
+        oracle_dev < alone[0].min(alone[1]),
+        "oracle {oracle_dev} against line {} and persistence {}",
+        alone[0],
+        alone[1]
+    );
+    // Without the twin there is nothing to judge by.
+    assert!(run_oracle(&setup, &oracle, None).is_err());
+}
+
+#[test]
 fn an_oracle_without_candidates_or_hop_is_an_error() {
     let setup = chirp_case(&Options::default());
     for oracle in [
@@ -127,13 +175,15 @@ fn an_oracle_without_candidates_or_hop_is_an_error() {
             candidates: vec![],
             hop: 6,
             lookahead: 0,
+            judge: Judge::Output,
         },
         Oracle {
             candidates: vec![0],
             hop: 0,
             lookahead: 0,
+            judge: Judge::Output,
         },
     ] {
-        assert!(run_oracle(&setup, &oracle).is_err());
+        assert!(run_oracle(&setup, &oracle, None).is_err());
     }
 }
