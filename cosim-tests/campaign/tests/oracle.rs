@@ -48,8 +48,12 @@ fn with_forecaster(setup: &Setup, forecaster: i32) -> Setup {
     s
 }
 
-fn plant_models() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/plant")
+/// The FMU's learned models, as the campaign gives them.
+fn plant_options() -> Options {
+    Options {
+        models: Some(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/plant")),
+        ..Options::default()
+    }
 }
 
 /// Two candidates of one forecaster: the second takes over the first one's state at every
@@ -84,19 +88,13 @@ fn a_candidate_that_takes_over_the_state_runs_the_hop_as_the_original_least_squa
 #[test]
 fn a_candidate_that_takes_over_the_state_runs_the_hop_as_the_original_learned_stack() {
     // The stack itself: Stage I's classification spread over samples, taken over mid-way.
-    let options = Options {
-        models: Some(plant_models()),
-        ..Options::default()
-    };
+    let options = plant_options();
     twins_agree(&chirp_case(&options), 1);
 }
 
 #[test]
 fn the_oracle_chooses_where_the_forecasters_differ() {
-    let options = Options {
-        models: Some(plant_models()),
-        ..Options::default()
-    };
+    let options = plant_options();
     let setup = chirp_case(&options);
     // The straight line against holding the last value.
     let oracle = Oracle {
@@ -137,10 +135,7 @@ fn the_oracle_chooses_where_the_forecasters_differ() {
 
 #[test]
 fn judged_on_the_deviation_the_oracle_keeps_the_robot_nearer_its_path() {
-    let options = Options {
-        models: Some(plant_models()),
-        ..Options::default()
-    };
+    let options = plant_options();
     let setup = chirp_case(&options);
     let twin = chirp_twin(&setup);
     let robot = setup.link.attacked_robot();
