@@ -39,6 +39,9 @@ ACTED_ON = ("chirp", "noise")
 NAMES = {0: "least_squares (line free run)", 1: "learned_stack (eq 3.13)", 2: "GRU", 3: "LSTM",
          4: "CNN-LSTM", 5: "ResNet-50-LSTM", 6: "Xception-LSTM", 7: "AR(p) on the window",
          8: "persistence", 9: "straight line of the newest 20 (base model alone)"}
+# The per-hop oracle: samples between two choices (the plant set's Stage I hop) and the
+# samples after the hop each candidate is also judged on (2 s, the default max_mitigation).
+ORACLE_HOP, ORACLE_LOOKAHEAD = 6, 40
 NUMBERS = {"gru": 2, "lstm": 3, "cnn_lstm": 4, "resnet50_lstm": 5, "xception_lstm": 6, "ar": 7, "persistence": 8,
            "line": 9}
 
@@ -61,7 +64,8 @@ def run(forecaster, models: Path, out: Path, full: bool) -> Path:
     if isinstance(forecaster, tuple):
         candidates, judge = forecaster
         folder = oracle_folder(out, judge)
-        chosen = ["--oracle", ",".join(map(str, candidates)), "--oracle-judge", judge]
+        chosen = ["--oracle", ",".join(map(str, candidates)), "--oracle-judge", judge,
+                  "--oracle-hop", str(ORACLE_HOP), "--oracle-lookahead", str(ORACLE_LOOKAHEAD)]
     else:
         folder = out / str(forecaster)
         chosen = ["--set", f"forecaster={forecaster}"]
@@ -150,8 +154,9 @@ def table(results: dict, label: str, best: dict | None = None, per_hop: dict | N
     what = {"output": "the output nearest the genuine measurement",
             "deviation": "the robot nearest its no-attack path"}
     for judge, f in (per_hop or {}).items():
-        lines.append(f"| per-hop oracle (greedy): in each hop of 6 samples the base model with {what[judge]} "
-                     f"over the hop and the 2 s after, in hindsight | {100 * f['no_harm']:.1f} % | {f['worst_harm']:.3f} | "
+        lines.append(f"| per-hop oracle (greedy): in each hop of {ORACLE_HOP} samples the base model with {what[judge]} "
+                     f"over the hop and the {ORACLE_LOOKAHEAD * 0.05:g} s after, in hindsight | "
+                     f"{100 * f['no_harm']:.1f} % | {f['worst_harm']:.3f} | "
                      f"{f['rms_mitigated']:.4f} | {f['acted_ratio']:.3f} | {f['median_ratio']:.2f} | "
                      f"{f['clean_correction']:.3f} | {f['clean_episodes']} |")
     return "\n".join(lines)

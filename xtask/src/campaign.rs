@@ -4,8 +4,8 @@
 //! (`fdi-campaign`; `--set` gives FdiMitigation a parameter value; `--oracle` runs every
 //! mitigated run as the per-hop oracle over those `forecaster` values), writes `DIR/attacked.csv`, `DIR/clean.csv` and `DIR/summary.md`
 //! (default `DIR` = `out/campaign`, or `out/campaign-smoke`) and prints the summary.
-//! `cargo xtask campaign --trace N FILE [--full] [--set NAME=VALUE]...` writes smoke (or full-campaign) case N's
-//! setup and its mitigated run, sample by sample, with the attacked robot's deviation from
+//! `cargo xtask campaign --trace N FILE [--full] [--set NAME=VALUE]... [--oracle ...]` writes smoke (or full-campaign) case N's
+//! setup and its mitigated run (the oracle's, with `--oracle`), sample by sample, with the attacked robot's deviation from
 //! its no-attack twin mitigated and unmitigated, as JSON (the fmpy cross-check reads it).
 
 use std::path::{Path, PathBuf};

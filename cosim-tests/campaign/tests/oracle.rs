@@ -113,16 +113,16 @@ fn the_oracle_chooses_where_the_forecasters_differ() {
         decisive.len(),
         choices.len()
     );
-    // Each hop kept is the nearer of the two to the genuine measurement.
-    let err = output_error;
+    // Hop by hop the nearer of the two: the whole run lies nearer the genuine measurement
+    // than either candidate's run alone.
     let alone: Vec<f64> = [9, 8]
         .iter()
-        .map(|&f| err(&run(&with_forecaster(&setup, f)).unwrap()))
+        .map(|&f| output_error(&run(&with_forecaster(&setup, f)).unwrap()))
         .collect();
+    let oracle_err = output_error(&trace);
     assert!(
-        err(&trace) < alone[0].min(alone[1]),
-        "oracle {} against line {} and persistence {}",
-        err(&trace),
+        oracle_err < alone[0].min(alone[1]),
+        "oracle {oracle_err} against line {} and persistence {}",
         alone[0],
         alone[1]
     );
