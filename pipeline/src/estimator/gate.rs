@@ -39,6 +39,13 @@ impl Default for GateConfig {
     }
 }
 
+/// Share of side changes of the measurement about the free run above which an attack is
+/// taken as wideband ([`GateState::note_side`]); chosen on the campaign, with the count
+/// below (README, "No harm").
+pub const WIDEBAND_CROSSINGS: f64 = 0.4;
+/// Measurements in alarm before the wideband test decides.
+pub const WIDEBAND_MIN_SAMPLES: usize = 3;
+
 /// A two-sided CUSUM on a normalised residual, with the length of its current run.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Cusum {
@@ -93,12 +100,36 @@ pub struct GateState {
     /// starts, and the samples between it and the alarm's first sample (leaked ones).
     pub anchor: f64,
     pub anchor_lead: usize,
+    /// Signal only, in alarm: the side of the free run the last measurement lay on (+1,
+    /// −1; 0 before the first), the measurements compared with it, and how often the side
+    /// changed (the envelope's test of a wideband attack).
+    #[serde(default)]
+    pub side: i8,
+    #[serde(default)]
+    pub sided: usize,
+    #[serde(default)]
+    pub crossings: usize,
 }
 
 impl GateState {
     /// The one-step test: the CUSUM, or a single residual beyond the jump threshold.
     pub fn accumulate(&mut self, cfg: &GateConfig, e: f64) -> bool {
         self.step.update(cfg, e) | (e.abs() > cfg.jump)
+    }
+
+    /// Signal only, in alarm: notes on which side of the free run the measurement lies and
+    /// returns whether the attack is wideband: after at least [`WIDEBAND_MIN_SAMPLES`]
+    /// measurements, the side changed at [`WIDEBAND_CROSSINGS`] or more of the chances.
+    /// White noise about the truth changes side at about half of them, the campaign's
+    /// chirps (0.2–3 Hz at 20 Hz) at 0.3 at most.
+    pub fn note_side(&mut self, above: bool) -> bool {
+        let side = if above { 1 } else { -1 };
+        if self.side != 0 && side != self.side {
+            self.crossings += 1;
+        }
+        self.side = side;
+        self.sided += 1;
+        self.sided >= WIDEBAND_MIN_SAMPLES && self.crossings as f64 >= WIDEBAND_CROSSINGS * (self.sided - 1) as f64
     }
 
     pub fn raise(&mut self) {

@@ -589,6 +589,10 @@ impl Mitigator {
     /// beyond `hi` allows outputs in `[max(lo, 2·hi − y), hi]` (symmetrically below `lo`),
     /// and the free run is clamped into that range. An attack larger than the envelope is
     /// removed as by the free run; a smaller one, or a plant that maneuvered, passes.
+    /// A wideband attack (the measurement crosses the free run at most samples, as noise
+    /// does: [`GateState::note_side`]) is projected onto the envelope instead: the plant
+    /// low-passes zero-mean noise well, and the free run's side of the envelope would take
+    /// off the large samples of one sign only, a bias the plant does not filter out.
     /// The history keeps the free run.
     fn bound_by_envelope(&self, e: &mut Evaluation, y: f64) {
         // A sample the alarm lets pass on purpose (the jump that raised it, with
@@ -600,7 +604,9 @@ impl Mitigator {
             return;
         };
         let free = e.output;
-        let output = if y > hi {
+        let output = if e.gate.note_side(y > free) {
+            y.clamp(lo, hi)
+        } else if y > hi {
             free.clamp(lo.max(2.0 * hi - y), hi)
         } else if y < lo {
             free.clamp(lo, hi.min(2.0 * lo - y))
@@ -1331,4 +1337,65 @@ pub struct MitigatorState {
     pub reckoned: f64,
     pub reckon_count: u64,
     pub forecaster: Option<Vec<f64>>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::estimator::gate::{WIDEBAND_CROSSINGS, WIDEBAND_MIN_SAMPLES};
+
+    /// A noise-free line, `attack(k)` added from sample 100 on, the alarm unbounded: per
+    /// sample bounded by the envelope, the measurement, the free run (what the history keeps), the output,
+    /// the envelope and the gate's side counters.
+    fn in_alarm(attack: impl Fn(usize) -> f64) -> Vec<(f64, f64, f64, (f64, f64), GateState)> {
+        let cfg = MitigatorConfig {
+            max_alarm: 0,
+            ..MitigatorConfig::default()
+        };
+        let mut m = Mitigator::new(cfg).unwrap();
+        let mut seen = Vec::new();
+        for k in 0..200 {
+            let y = 40.0 - 0.024 * k as f64 + if k >= 100 { attack(k) } else { 0.0 };
+            let e = m.evaluate(y, 0.0);
+            // The envelope's samples (the jump that raised the alarm passes on purpose).
+            if e.status == Status::Mitigating && e.gate.sided > 0 {
+                let env = m.envelope(&e.gate).expect("an envelope in alarm");
+                seen.push((y, e.committed, e.output, env, e.gate));
+            }
+            m.commit(&e, y, 0.0);
+        }
+        seen
+    }
+
+    #[test]
+    fn a_wideband_attack_is_projected_onto_the_envelope() {
+        // Changes side at every sample: from the third measurement in alarm on, the output
+        // is the measurement projected onto the envelope, not the free run's side of it.
+        let seen = in_alarm(|k| if k % 2 == 0 { 1.0 } else { -1.0 });
+        assert!(seen.len() > 90, "the attack holds the alarm ({} samples)", seen.len());
+        for (i, &(y, _, out, (lo, hi), g)) in seen.iter().enumerate() {
+            assert_eq!(g.sided, i + 1);
+            assert_eq!(g.crossings, i);
+            if g.sided >= WIDEBAND_MIN_SAMPLES {
+                assert_eq!(out, y.clamp(lo, hi), "sample {i} of the alarm");
+            }
+        }
+    }
+
+    #[test]
+    fn a_narrowband_attack_is_taken_off_towards_the_free_run() {
+        // A 0.5 Hz sine of 2 changes side about once a second: beyond the envelope the
+        // output is the free run clamped into the range the measurement allows.
+        let seen = in_alarm(|k| 2.0 * (std::f64::consts::TAU * 0.5 * 0.05 * (k - 100) as f64 + 0.3).sin());
+        assert!(seen.len() > 90, "the attack holds the alarm ({} samples)", seen.len());
+        let mut beyond = 0;
+        for &(y, free, out, (lo, hi), g) in &seen {
+            assert!((g.crossings as f64) < WIDEBAND_CROSSINGS * (g.sided - 1).max(1) as f64);
+            if y > hi {
+                assert_eq!(out, free.clamp(lo.max(2.0 * hi - y), hi));
+                beyond += usize::from((out - hi).abs() > 0.1);
+            }
+        }
+        assert!(beyond > 10, "{beyond} samples taken off beyond the projection");
+    }
 }
