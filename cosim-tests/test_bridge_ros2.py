@@ -15,6 +15,7 @@ import time
 
 import numpy as np
 import pytest
+import xxhash
 import zenoh
 
 from bridge_peer import ROOT, BridgeProcess, Collector, session, wait_until
@@ -258,6 +259,10 @@ def test_the_ros2_mode_gives_the_fmus_outputs_bit_for_bit(dist, bridge):
         zid = bridge_zid(z)
         found = graph_tokens(z)
         assert graph_token(0, zid, 0, 0, "NN", "", "fdi_bridge") in found, found
+        # The GID is rmw_zenoh's: XXH3-128 of the publisher's graph token, low half first.
+        publisher = [t for t in found if t.split("/")[5] == "MP" and "%robot%r1%pose%corrected/" in t]
+        assert len(publisher) == 1, found
+        assert attachments[0][17:] == xxhash.xxh3_128_intdigest(publisher[0].encode()).to_bytes(16, "little")
         measured_token = graph_token(0, zid, 0, 1, "MS", "", "fdi_bridge", "robot/r1/pose/measured", "geometry_msgs/msg/PointStamped", ":2:,100000:,:,:,,")
         assert measured_token in found, found
         sub.undeclare()

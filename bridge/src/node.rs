@@ -403,9 +403,19 @@ impl Shared {
             declared.borrow_mut().push(ke.clone());
             Ok(ke)
         };
+        // In the ROS 2 graph, each publisher's GID is rmw_zenoh's: the hash of its token.
+        let (tokens, gids) = match &self.graph {
+            Some(g) => self.graph_tokens(g, &s.id)?,
+            None => (Vec::new(), Vec::new()),
+        };
+        let gid_of = |key: &str| {
+            gids.iter()
+                .find(|(k, _)| k == key)
+                .map_or_else(|| ros2::gid_for(&zid, key), |&(_, g)| g)
+        };
         let publisher = |template: &str, urgent: bool| -> Result<Out, String> {
             let key = key_for(template, &s.id);
-            let gid = ros2::gid_for(&zid, &key);
+            let gid = gid_of(&key);
             let b = self.session.declare_publisher(declare(key.clone())?);
             let b = if urgent {
                 b.priority(Priority::InteractiveHigh)
@@ -428,10 +438,6 @@ impl Shared {
             k.record.as_deref().map(|t| publisher(t, false)).transpose()?,
         );
         let (alarm, status) = (publisher(&k.alarm, true)?, publisher(&k.status, true)?);
-        let tokens = match &self.graph {
-            Some(g) => self.graph_tokens(g, &s.id)?,
-            None => Vec::new(),
-        };
         Ok(StreamState {
             shared: s.clone(),
             filter: self.new_filter()?,
@@ -454,14 +460,23 @@ impl Shared {
     /// only the latest rate is kept), publishers of the corrected topic (keep last 10,
     /// rmw's usual depth; nothing is kept, as for any volatile publisher) and of the alarm
     /// and the status (keep all: they block rather than drop, which is what `rmw_zenoh`
-    /// does for reliable keep-all publishers). All reliable and volatile.
-    fn graph_tokens(&self, g: &GraphNode, id: &str) -> Result<Vec<LivelinessToken>, String> {
+    /// does for reliable keep-all publishers). All reliable and volatile. With the tokens,
+    /// each publisher's data key and its GID (the hash of its token).
+    #[allow(clippy::type_complexity)]
+    fn graph_tokens(&self, g: &GraphNode, id: &str) -> Result<(Vec<LivelinessToken>, Vec<(String, [u8; 16])>), String> {
         use EntityKind::{Publisher as Pub, Subscription as Sub};
         let k = &self.cfg.keys;
         let topic = |t: &str| StreamPattern::new(t).map(|p| p.key_for(id));
+        let gids = std::cell::RefCell::new(Vec::new());
         let token = |kind: EntityKind, topic: String, ty: ros2::RosType, history: History| {
             let n = self.next_entity.fetch_add(1, Ordering::Relaxed);
             let key = g.entity_token(n, kind, &topic, ty, history);
+            if kind == EntityKind::Publisher {
+                gids.borrow_mut().push((
+                    ros2::data_key(self.cfg.ros2.domain, &topic, ty),
+                    ros2::gid_of_token(&key),
+                ));
+            }
             self.session
                 .liveliness()
                 .declare_token(key.clone())
@@ -480,7 +495,7 @@ impl Shared {
         tokens.push(token(Pub, key_for(&k.corrected, id), ros2::POINT_STAMPED, usual)?);
         tokens.push(token(Pub, key_for(&k.alarm, id), ros2::BOOL, History::KeepAll)?);
         tokens.push(token(Pub, key_for(&k.status, id), ros2::INT32, History::KeepAll)?);
-        Ok(tokens)
+        Ok((tokens, gids.into_inner()))
     }
 
     /// A filter for a new stream (or one that starts over).

@@ -534,8 +534,20 @@ impl Attachment {
     }
 }
 
-/// A GID for one of the bridge's publishers: 16 bytes of a hash of the bridge's zenoh id
-/// and the key (FNV-1a, 64 bits, twice with different offsets).
+/// `rmw_zenoh`'s GID of a graph entity: the XXH3 128-bit hash of its liveliness token's
+/// key, the low 64 bits first, each half in the byte order of the machine (little endian on
+/// the platforms the bridge is built for), as rmw_zenoh_cpp copies them.
+pub fn gid_of_token(token: &str) -> [u8; 16] {
+    let h = xxhash_rust::xxh3::xxh3_128(token.as_bytes());
+    let mut g = [0u8; 16];
+    g[..8].copy_from_slice(&(h as u64).to_ne_bytes());
+    g[8..].copy_from_slice(&((h >> 64) as u64).to_ne_bytes());
+    g
+}
+
+/// A GID for a publisher without a graph token (no graph node configured): 16 bytes of a
+/// hash of the bridge's zenoh id and the key (FNV-1a, 64 bits, twice with different
+/// offsets).
 pub fn gid_for(zid: &str, key: &str) -> [u8; 16] {
     let fnv = |seed: u64| {
         let mut h = 0xcbf2_9ce4_8422_2325u64 ^ seed;
@@ -716,6 +728,16 @@ mod tests {
         assert_eq!(Attachment::decode(&b), Some(a));
         assert_eq!(Attachment::decode(&b[..32]), None);
         assert_ne!(gid_for("zid", "a"), gid_for("zid", "b"));
+    }
+
+    #[test]
+    fn the_gid_of_a_token_is_its_xxh3_128_low_half_first() {
+        // XXH3-128 of the empty input is 0x99aa06d3014798d8_6001c324468d497f (the
+        // algorithm's published test value).
+        let g = gid_of_token("");
+        assert_eq!(g[..8], 0x6001_c324_468d_497fu64.to_ne_bytes());
+        assert_eq!(g[8..], 0x99aa_06d3_0147_98d8u64.to_ne_bytes());
+        assert_ne!(gid_of_token("@ros2_lv/0/a/0/1/MP"), gid_of_token("@ros2_lv/0/a/0/2/MP"));
         assert_eq!(
             data_key(0, "/robot/*/pose/measured", POINT_STAMPED),
             "0/robot/*/pose/measured/geometry_msgs::msg::dds_::PointStamped_/RIHS01_4c0296af86e01e562e9e0405d138a01537247580076c58ea38d7923ac1045897"
