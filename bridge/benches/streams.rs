@@ -35,6 +35,8 @@ struct Args {
     seconds: f64,
     saturate: f64,
     slots: usize,
+    /// zenoh's `transport.link.tx.queue.batching.time_limit` [ms] on both sides.
+    time_limit: Option<u64>,
 }
 
 fn args() -> Args {
@@ -43,6 +45,7 @@ fn args() -> Args {
         seconds: 10.0,
         saturate: 5.0,
         slots: SLOTS,
+        time_limit: None,
     };
     let argv: Vec<String> = std::env::args().skip(1).collect();
     let mut i = 0;
@@ -57,6 +60,7 @@ fn args() -> Args {
             }
             "--seconds" => a.seconds = value.parse().expect("--seconds S"),
             "--saturate" => a.saturate = value.parse().expect("--saturate S"),
+            "--time-limit" => a.time_limit = Some(value.parse().expect("--time-limit MS")),
             "--slots" => a.slots = value.parse().ok().filter(|&n| n > 0).expect("--slots N (N >= 1)"),
             _ => {
                 i += 1;
@@ -85,7 +89,7 @@ struct BridgeProcess {
 }
 
 impl BridgeProcess {
-    fn start(dir: &std::path::Path) -> BridgeProcess {
+    fn start(dir: &std::path::Path, transport: &str) -> BridgeProcess {
         let port = std::net::TcpListener::bind("127.0.0.1:0")
             .unwrap()
             .local_addr()
@@ -99,7 +103,7 @@ impl BridgeProcess {
             format!(
                 r#"{{ name: "bench", queue_depth: 64, stale_after: 5, evict_after: 60,
                      keys: {{ record: null, alive: null }},
-                     zenoh: {{ mode: "peer", listen: {{ endpoints: ["{endpoint}"] }} }} }}"#
+                     zenoh: {{ mode: "peer", listen: {{ endpoints: ["{endpoint}"] }}{transport} }} }}"#
             ),
         )
         .unwrap();
@@ -131,9 +135,9 @@ impl Drop for BridgeProcess {
     }
 }
 
-fn session(endpoint: &str) -> zenoh::Session {
+fn session(endpoint: &str, transport: &str) -> zenoh::Session {
     let c = format!(
-        r#"{{ mode: "peer", connect: {{ endpoints: ["{endpoint}"] }}, scouting: {{ multicast: {{ enabled: false }} }} }}"#
+        r#"{{ mode: "peer", connect: {{ endpoints: ["{endpoint}"] }}, scouting: {{ multicast: {{ enabled: false }} }}{transport} }}"#
     );
     zenoh::open(zenoh::Config::from_json5(&c).unwrap()).wait().unwrap()
 }
@@ -176,9 +180,13 @@ fn stats(z: &zenoh::Session) -> serde_json::Value {
 }
 
 /// N streams at 20 Hz for `seconds` (rate = None), or as fast as possible.
-fn run(dir: &std::path::Path, streams: usize, seconds: f64, paced: Option<usize>) -> Run {
-    let bridge = BridgeProcess::start(dir);
-    let z = session(&bridge.endpoint);
+fn run(dir: &std::path::Path, streams: usize, seconds: f64, paced: Option<usize>, time_limit: Option<u64>) -> Run {
+    // The same transport settings for the bridge and the robots' session.
+    let transport = time_limit.map_or(String::new(), |ms| {
+        format!(", transport: {{ link: {{ tx: {{ queue: {{ batching: {{ time_limit: {ms} }} }} }} }} }}")
+    });
+    let bridge = BridgeProcess::start(dir, &transport);
+    let z = session(&bridge.endpoint, &transport);
     let start = Instant::now();
     let latencies = Arc::new(Mutex::new(Vec::with_capacity(streams * (seconds / TS) as usize + 16)));
     let lat = latencies.clone();
@@ -276,10 +284,10 @@ fn main() {
     let mut runs: Vec<(Run, bool)> = a
         .streams
         .iter()
-        .map(|&n| (run(&dir, n, a.seconds, Some(a.slots)), true))
+        .map(|&n| (run(&dir, n, a.seconds, Some(a.slots), a.time_limit), true))
         .collect();
     if a.saturate > 0.0 {
-        runs.push((run(&dir, 1000, a.saturate, None), false));
+        runs.push((run(&dir, 1000, a.saturate, None, a.time_limit), false));
     }
     for (r, paced) in &runs {
         let t = &r.stats["totals"];
