@@ -120,8 +120,8 @@ impl GateState {
     /// Signal only, in alarm: notes on which side of the free run the measurement lies and
     /// returns whether the attack is wideband: after at least [`WIDEBAND_MIN_SAMPLES`]
     /// measurements, the side changed at [`WIDEBAND_CROSSINGS`] or more of the chances.
-    /// White noise about the truth changes side at about half of them, the campaign's
-    /// chirps (0.2–3 Hz at 20 Hz) at 0.3 at most.
+    /// White noise about the truth changes side at about half of them, a chirp at most
+    /// twice a period (0.3 of the samples at 3 Hz and 20 Hz).
     pub fn note_side(&mut self, above: bool) -> bool {
         let side = if above { 1 } else { -1 };
         if self.side != 0 && side != self.side {
