@@ -1,9 +1,10 @@
-//! `cargo xtask campaign [--smoke] [--out DIR] [--threads N] [--set NAME=VALUE]... [--oracle
+//! `cargo xtask campaign [--smoke | --held-out] [--out DIR] [--threads N] [--set NAME=VALUE]... [--oracle
 //! N,N,... [--oracle-hop H] [--oracle-lookahead L]
 //! [--oracle-judge output|deviation]]`: runs the no-harm campaign
 //! (`fdi-campaign`; `--set` gives FdiMitigation a parameter value; `--oracle` runs every
 //! mitigated run as the per-hop oracle over those `forecaster` values), writes `DIR/attacked.csv`, `DIR/clean.csv` and `DIR/summary.md`
-//! (default `DIR` = `out/campaign`, or `out/campaign-smoke`) and prints the summary.
+//! (default `DIR` = `out/campaign`, `out/campaign-smoke` or `out/campaign-held-out`) and
+//! prints the summary.
 //! `cargo xtask campaign --trace N FILE [--full] [--set NAME=VALUE]... [--oracle ...]` writes smoke (or full-campaign) case N's
 //! setup and its mitigated run (the oracle's, with `--oracle`), sample by sample, with the attacked robot's deviation from
 //! its no-attack twin mitigated and unmitigated, as JSON (the fmpy cross-check reads it).
@@ -66,8 +67,12 @@ fn trace(index: usize, path: &Path, scope: Scope, options: &Options) -> Result<(
 #[derive(clap::Args)]
 pub struct CampaignArgs {
     /// The smoke subset (two routes, one seed) instead of the full matrix.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "held_out")]
     smoke: bool,
+    /// The full matrix on the held-out noise seeds 4, 5, 6 instead of 1, 2, 3 (the
+    /// defaults were chosen on the latter; default out/campaign-held-out).
+    #[arg(long)]
+    held_out: bool,
     /// Output folder (default out/campaign, or out/campaign-smoke).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -146,11 +151,18 @@ pub fn main(args: CampaignArgs, root: &Path) -> Result<(), String> {
         let scope = if args.full { Scope::Full } else { Scope::Smoke };
         return trace(n, Path::new(&trace_args[1]), scope, &options);
     }
-    let smoke = args.smoke;
-    let scope = if smoke { Scope::Smoke } else { Scope::Full };
-    let out = args
-        .out
-        .unwrap_or_else(|| root.join(if smoke { "out/campaign-smoke" } else { "out/campaign" }));
+    let (scope, name) = match (args.smoke, args.held_out) {
+        (true, _) => (Scope::Smoke, "smoke"),
+        (false, true) => (Scope::HeldOut, "held-out"),
+        (false, false) => (Scope::Full, "full"),
+    };
+    let out = args.out.unwrap_or_else(|| {
+        root.join(match scope {
+            Scope::Smoke => "out/campaign-smoke",
+            Scope::HeldOut => "out/campaign-held-out",
+            Scope::Full => "out/campaign",
+        })
+    });
     let threads = args
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()));
@@ -178,8 +190,7 @@ pub fn main(args: CampaignArgs, root: &Path) -> Result<(), String> {
         );
     }
     println!(
-        "campaign ({}): {} attacked and {} clean cases in {elapsed:.1} s on {threads} threads; wrote {}",
-        if smoke { "smoke" } else { "full" },
+        "campaign ({name}): {} attacked and {} clean cases in {elapsed:.1} s on {threads} threads; wrote {}",
         results.attacked.len(),
         results.clean.len(),
         out.display()

@@ -182,6 +182,8 @@ impl Timing {
 
 pub const TIMINGS: [Timing; 2] = [Timing::Early, Timing::Maneuver];
 pub const SEEDS: [i32; 3] = [1, 2, 3];
+/// Seeds no setting was chosen on ([`Scope::HeldOut`]).
+pub const HELD_OUT_SEEDS: [i32; 3] = [4, 5, 6];
 pub const NOISE_STD: f64 = 0.02;
 
 /// One attacked run of the matrix.
@@ -211,11 +213,14 @@ pub enum Scope {
     Full,
     /// The test suite's subset: the straight and the stop-and-dwell route, one seed.
     Smoke,
+    /// The full matrix on [`HELD_OUT_SEEDS`]: whether what was chosen on [`SEEDS`] holds
+    /// on noise it was not chosen on.
+    HeldOut,
 }
 
 pub fn routes(scope: Scope) -> Vec<Route> {
     match scope {
-        Scope::Full => ROUTES.to_vec(),
+        Scope::Full | Scope::HeldOut => ROUTES.to_vec(),
         Scope::Smoke => vec![ROUTES[0], ROUTES[1]],
     }
 }
@@ -224,6 +229,7 @@ pub fn seeds(scope: Scope) -> Vec<i32> {
     match scope {
         Scope::Full => SEEDS.to_vec(),
         Scope::Smoke => vec![SEEDS[0]],
+        Scope::HeldOut => HELD_OUT_SEEDS.to_vec(),
     }
 }
 
