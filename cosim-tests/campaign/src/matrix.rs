@@ -254,3 +254,23 @@ pub fn cases(scope: Scope) -> Vec<Case> {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_held_out_matrix_is_the_full_one_on_other_seeds() {
+        let (full, held) = (cases(Scope::Full), cases(Scope::HeldOut));
+        assert_eq!(full.len(), held.len());
+        for (f, h) in full.iter().zip(&held) {
+            assert_eq!(
+                (f.route, f.link, &f.attack.name, f.timing),
+                (h.route, h.link, &h.attack.name, h.timing)
+            );
+            let i = SEEDS.iter().position(|&s| s == f.seed).expect("a chosen seed");
+            assert_eq!(h.seed, HELD_OUT_SEEDS[i]);
+        }
+        assert!(HELD_OUT_SEEDS.iter().all(|s| !SEEDS.contains(s)));
+    }
+}
