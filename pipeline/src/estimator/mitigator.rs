@@ -589,8 +589,8 @@ impl Mitigator {
     /// beyond `hi` allows outputs in `[max(lo, 2·hi − y), hi]` (symmetrically below `lo`),
     /// and the free run is clamped into that range. An attack larger than the envelope is
     /// removed as by the free run; a smaller one, or a plant that maneuvered, passes.
-    /// A wideband attack (the measurement crosses the free run at most samples, as noise
-    /// does: [`GateState::note_side`]) is projected onto the envelope instead: the plant
+    /// A wideband attack (the measurement changes side of the free run at 40 % or more of
+    /// its samples, as noise does: [`GateState::note_side`]) is projected onto the envelope instead: the plant
     /// low-passes zero-mean noise well, and the free run's side of the envelope would take
     /// off the large samples of one sign only, a bias the plant does not filter out.
     /// The history keeps the free run.
@@ -1344,9 +1344,9 @@ mod tests {
     use super::*;
     use crate::estimator::gate::{WIDEBAND_CROSSINGS, WIDEBAND_MIN_SAMPLES};
 
-    /// A noise-free line, `attack(k)` added from sample 100 on, the alarm unbounded: per
-    /// sample bounded by the envelope, the measurement, the free run (what the history keeps), the output,
-    /// the envelope and the gate's side counters.
+    /// A noise-free line, `attack(k)` added from sample 100 on, the alarm unbounded: for
+    /// each sample the envelope bounds, the measurement, the free run (what the history
+    /// keeps), the output, the envelope and the gate's side counters.
     fn in_alarm(attack: impl Fn(usize) -> f64) -> Vec<(f64, f64, f64, (f64, f64), GateState)> {
         let cfg = MitigatorConfig {
             max_alarm: 0,
