@@ -85,7 +85,8 @@ pub struct CampaignArgs {
     /// Writes case N's setup and its run, sample by sample, as JSON to FILE.
     #[arg(long, num_args = 2, value_names = ["N", "FILE"])]
     trace: Option<Vec<String>>,
-    /// With --trace: N indexes the full matrix (out/campaign/attacked.csv rows), not the smoke subset.
+    /// With --trace: N indexes the full matrix (out/campaign/attacked.csv rows), not the smoke subset
+    /// (with --held-out as well: the held-out matrix, out/campaign-held-out/attacked.csv rows).
     #[arg(long)]
     full: bool,
     /// The learned models' folder (selection.json and its ONNX files), as the FMU's
@@ -148,7 +149,11 @@ pub fn main(args: CampaignArgs, root: &Path) -> Result<(), String> {
         let n = trace_args[0]
             .parse()
             .map_err(|e| format!("--trace needs a case number, got {:?}: {e}", trace_args[0]))?;
-        let scope = if args.full { Scope::Full } else { Scope::Smoke };
+        let scope = match (args.full, args.held_out) {
+            (_, true) => Scope::HeldOut,
+            (true, false) => Scope::Full,
+            (false, false) => Scope::Smoke,
+        };
         return trace(n, Path::new(&trace_args[1]), scope, &options);
     }
     let (scope, name) = match (args.smoke, args.held_out) {

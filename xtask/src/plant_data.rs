@@ -217,6 +217,7 @@ pub fn main(out: &Path, threads: usize) -> Result<(), String> {
             mitigation: None,
             models: None,
             stop_time: c.route.duration,
+            noise_free: false,
         })
     });
     let (mut y, mut ya, mut a, mut offsets, mut att_entries) =

@@ -122,6 +122,9 @@ pub struct Setup {
     /// is given, as the FMU's `resources/models/`; None = none (`least_squares` only).
     pub models: Option<PathBuf>,
     pub stop_time: f64,
+    /// The link carries the sending robot's true position instead of its sensor's reading
+    /// (a reference: what a noise-free sensor in this link alone changes).
+    pub noise_free: bool,
 }
 
 impl Setup {
@@ -139,6 +142,7 @@ impl Setup {
             mitigation: None,
             models: None,
             stop_time,
+            noise_free: false,
         }
     }
 }
@@ -212,6 +216,7 @@ struct Loop {
     link: (usize, usize, usize),
     odom: &'static str,
     all_links: Vec<(usize, usize)>,
+    noise_free: bool,
 }
 
 impl Loop {
@@ -256,6 +261,7 @@ impl Loop {
             link,
             odom: ["vx_odom", "vy_odom"][link.2],
             all_links,
+            noise_free: setup.noise_free,
         })
     }
 
@@ -265,13 +271,13 @@ impl Loop {
         let t = k as f64 * STEP;
         let (j, i, axis) = self.link;
         let p = &self.plant.model;
-        tr.pose.push(std::array::from_fn(|r| {
-            [p.get_real(output_vr(r, "x")), p.get_real(output_vr(r, "y"))]
-        }));
+        let pose: [[f64; 2]; N] =
+            std::array::from_fn(|r| [p.get_real(output_vr(r, "x")), p.get_real(output_vr(r, "y"))]);
+        tr.pose.push(pose);
         let meas: [[f64; 2]; N] =
             std::array::from_fn(|r| [p.get_real(output_vr(r, "x_meas")), p.get_real(output_vr(r, "y_meas"))]);
         tr.meas.push(meas);
-        let y = meas[j][axis];
+        let y = if self.noise_free { pose[j][axis] } else { meas[j][axis] };
         let (mut y_att, mut a) = (y, 0.0);
         if let Some(m) = self.attack.as_mut() {
             let (ay, ay_att, aa) = self.attack_vrs;

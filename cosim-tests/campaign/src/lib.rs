@@ -108,6 +108,7 @@ pub fn attacked_setups(case: &Case, options: &Options) -> (Setup, Setup) {
         mitigation: Some(with_options(mitigation_parameters(&case.link), options)),
         models: options.models.clone(),
         stop_time: case.route.duration,
+        noise_free: false,
     };
     let unmitigated = Setup {
         mitigation: None,
@@ -125,6 +126,17 @@ pub fn clean_setup(route: &Route, link: &LinkCase, seed: i32, options: &Options)
         mitigation: Some(with_options(mitigation_parameters(link), options)),
         models: options.models.clone(),
         link: link.link,
+        ..twin_setup(route, seed)
+    }
+}
+
+/// The no-attack run with the link carrying the sending robot's true position: how far a
+/// noise-free sensor in this link alone takes the robot from its twin (an output that
+/// removes an attack exactly, and the measurement's noise with it, lands there, not on 0).
+pub fn noise_free_setup(route: &Route, link: &LinkCase, seed: i32) -> Setup {
+    Setup {
+        link: link.link,
+        noise_free: true,
         ..twin_setup(route, seed)
     }
 }
@@ -181,6 +193,17 @@ pub struct Results {
     pub oracle_choices: Vec<(i32, usize, usize)>,
 }
 
+impl Results {
+    /// The noise-free sensor's largest deviation on `case`'s route, link and seed (NaN if
+    /// that no-attack run is not in the results).
+    pub fn noise_free(&self, case: &Case) -> f64 {
+        self.clean
+            .iter()
+            .find(|(c, _)| c.route == case.route && c.link == case.link && c.seed == case.seed)
+            .map_or(f64::NAN, |(_, m)| m.max_deviation_noise_free)
+    }
+}
+
 pub fn campaign(scope: Scope, threads: usize, options: &Options) -> Result<Results, String> {
     let twin_keys: Vec<(Route, i32)> = matrix::routes(scope)
         .into_iter()
@@ -226,7 +249,8 @@ pub fn campaign(scope: Scope, threads: usize, options: &Options) -> Result<Resul
         |c| -> Result<(CleanFigures, Vec<Choice>), String> {
             let twin = twin[&(c.route.preset, c.seed)];
             let (m, choices) = options.simulate(&clean_setup(&c.route, &c.link, c.seed, options), twin)?;
-            let figures = clean_figures(&m, twin, c.link.link.attacked_robot());
+            let noise_free = run(&noise_free_setup(&c.route, &c.link, c.seed))?;
+            let figures = clean_figures(&m, &noise_free, twin, c.link.link.attacked_robot());
             Ok((figures, choices))
         },
     );

@@ -66,6 +66,13 @@ fn episodes(alarm: impl IntoIterator<Item = bool>) -> (usize, usize, usize) {
 
 pub const DEGRADED: i32 = 2;
 
+/// With odometry, the largest deviation an attacked run may have [m] …
+pub const ODOMETRY_TARGET: f64 = 0.05;
+/// … unless it is no more than this above the same route and seed with a noise-free sensor
+/// in the link (an output that removes the attack exactly, and the noise with it, lands
+/// there) [m].
+pub const NOISE_FREE_MARGIN: f64 = 0.005;
+
 pub fn attack_figures(
     mitigated: &Trace,
     unmitigated: &Trace,
@@ -126,9 +133,13 @@ pub struct CleanFigures {
     /// Longest false-alarm episode [s].
     pub longest_episode: f64,
     pub degraded_samples: usize,
+    /// The robot's largest distance from its twin with a noise-free sensor in the link and
+    /// no mitigation [m] (a reference for the attacked runs of the same route and seed).
+    pub max_deviation_noise_free: f64,
 }
 
-pub fn clean_figures(mitigated: &Trace, twin: &Trace, robot: usize) -> CleanFigures {
+/// `noise_free`: the same route and seed with the link carrying the true position.
+pub fn clean_figures(mitigated: &Trace, noise_free: &Trace, twin: &Trace, robot: usize) -> CleanFigures {
     let (samples, edges, longest) = episodes(mitigated.alarm.iter().copied());
     CleanFigures {
         max_deviation: max(deviation(mitigated, twin, robot)),
@@ -141,5 +152,6 @@ pub fn clean_figures(mitigated: &Trace, twin: &Trace, robot: usize) -> CleanFigu
         false_alarm_episodes: edges,
         longest_episode: longest as f64 * STEP,
         degraded_samples: mitigated.status.iter().filter(|&&s| s == DEGRADED).count(),
+        max_deviation_noise_free: max(deviation(noise_free, twin, robot)),
     }
 }

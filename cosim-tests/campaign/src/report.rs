@@ -3,6 +3,7 @@
 use std::fmt::Write as _;
 
 use crate::matrix::{attacks, Class, LINKS};
+use crate::metrics::{NOISE_FREE_MARGIN, ODOMETRY_TARGET};
 use crate::Results;
 
 fn f(x: f64) -> String {
@@ -54,12 +55,12 @@ pub fn attacked_csv(r: &Results) -> String {
 /// One row per no-attack run.
 pub fn clean_csv(r: &Results) -> String {
     let mut s = String::from(
-        "route,link,seed,duration,max_deviation,max_correction,false_alarm_samples,false_alarm_episodes,longest_episode,degraded_samples\n",
+        "route,link,seed,duration,max_deviation,max_correction,false_alarm_samples,false_alarm_episodes,longest_episode,degraded_samples,max_deviation_noise_free\n",
     );
     for (c, m) in &r.clean {
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{}",
             c.route.name,
             c.link.name,
             c.seed,
@@ -69,7 +70,8 @@ pub fn clean_csv(r: &Results) -> String {
             m.false_alarm_samples,
             m.false_alarm_episodes,
             f(m.longest_episode),
-            m.degraded_samples
+            m.degraded_samples,
+            f(m.max_deviation_noise_free)
         );
     }
     s
@@ -167,12 +169,12 @@ pub fn summary(r: &Results) -> String {
         }
         s.push('\n');
     }
-    s.push_str("\nWithout attack, mitigation in the loop:\n\n| link | runs | worst max |y_corrected − y| [m] | worst false-alarm episodes per 10 min | longest episode [s] | worst deviation [m] | degraded samples |\n|---|---:|---:|---:|---:|---:|---:|\n");
+    s.push_str("\nWithout attack, mitigation in the loop:\n\n| link | runs | worst max |y_corrected − y| [m] | worst false-alarm episodes per 10 min | longest episode [s] | worst deviation [m] | degraded samples | worst deviation, noise-free sensor, no mitigation [m] |\n|---|---:|---:|---:|---:|---:|---:|---:|\n");
     for link in LINKS {
         let rows: Vec<_> = r.clean.iter().filter(|(c, _)| c.link == link).collect();
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} |",
             link.name,
             rows.len(),
             cell(worst(rows.iter().map(|(_, m)| m.max_correction)), 3),
@@ -186,6 +188,24 @@ pub fn summary(r: &Results) -> String {
             cell(worst(rows.iter().map(|(_, m)| m.longest_episode)), 2),
             cell(worst(rows.iter().map(|(_, m)| m.max_deviation)), 3),
             rows.iter().map(|(_, m)| m.degraded_samples).sum::<usize>(),
+            cell(worst(rows.iter().map(|(_, m)| m.max_deviation_noise_free)), 3),
+        );
+    }
+    for link in LINKS.iter().filter(|l| l.use_aux) {
+        let over: Vec<_> = r
+            .attacked
+            .iter()
+            .filter(|(c, m)| c.link == *link && m.max_mitigated > ODOMETRY_TARGET)
+            .collect();
+        let at_floor = over
+            .iter()
+            .filter(|(c, m)| m.max_mitigated <= r.noise_free(c) + NOISE_FREE_MARGIN)
+            .count();
+        let _ = writeln!(
+            s,
+            "\n{}: {} attacked runs deviate more than {ODOMETRY_TARGET} m; {at_floor} of them no more than the same route and seed with a noise-free sensor in the link (+ {NOISE_FREE_MARGIN} m).",
+            link.name,
+            over.len(),
         );
     }
     s

@@ -169,6 +169,7 @@ fn figures_are_no_worse_than_the_reference() {
         &[
             ("max_deviation", FLOOR_M),
             ("max_correction", FLOOR_M),
+            ("max_deviation_noise_free", FLOOR_M),
             ("false_alarm_samples", FLOOR_SAMPLES),
         ],
     ));
