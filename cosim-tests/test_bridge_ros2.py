@@ -218,6 +218,15 @@ def test_the_ros2_mode_gives_the_fmus_outputs_bit_for_bit(dist, bridge):
         )
         alarms = Collector(z, key("robot/r1/pose/alarm", "std_msgs/msg/Bool"), lambda p: p.to_bytes())
         status = Collector(z, key("robot/r1/pose/status", "std_msgs/msg/Int32"), lambda p: p.to_bytes())
+        # The attachments of the alarm and status publishers, for their GIDs.
+        urgent = {"alarm": [], "status": []}
+        urgent_subs = [
+            z.declare_subscriber(
+                key(f"robot/r1/pose/{name}", ty),
+                lambda s, name=name: urgent[name].append(s.attachment.to_bytes() if s.attachment is not None else None),
+            )
+            for name, ty in [("alarm", "std_msgs/msg/Bool"), ("status", "std_msgs/msg/Int32")]
+        ]
         time.sleep(0.5)
         measured = key("robot/r1/pose/measured", "geometry_msgs/msg/PointStamped")
         odom = key("robot/r1/odom", "nav_msgs/msg/Odometry")
@@ -263,6 +272,14 @@ def test_the_ros2_mode_gives_the_fmus_outputs_bit_for_bit(dist, bridge):
         publisher = [t for t in found if t.split("/")[5] == "MP" and "%robot%r1%pose%corrected/" in t]
         assert len(publisher) == 1, found
         assert attachments[0][17:] == xxhash.xxh3_128_intdigest(publisher[0].encode()).to_bytes(16, "little")
+        # So are the alarm's and the status's, each its own publisher's.
+        for name in ("alarm", "status"):
+            token = [t for t in found if t.split("/")[5] == "MP" and f"%robot%r1%pose%{name}/" in t]
+            assert len(token) == 1, found
+            assert urgent[name] and all(a is not None and len(a) == 33 for a in urgent[name]), name
+            assert {a[17:] for a in urgent[name]} == {xxhash.xxh3_128_intdigest(token[0].encode()).to_bytes(16, "little")}, name
+        for u in urgent_subs:
+            u.undeclare()
         measured_token = graph_token(0, zid, 0, 1, "MS", "", "fdi_bridge", "robot/r1/pose/measured", "geometry_msgs/msg/PointStamped", ":2:,100000:,:,:,,")
         assert measured_token in found, found
         sub.undeclare()

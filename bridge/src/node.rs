@@ -408,14 +408,20 @@ impl Shared {
             Some(g) => self.graph_tokens(g, &s.id)?,
             None => (Vec::new(), Vec::new()),
         };
-        let gid_of = |key: &str| {
-            gids.iter()
-                .find(|(k, _)| k == key)
-                .map_or_else(|| ros2::gid_for(&zid, key), |&(_, g)| g)
+        // A publisher of the graph (`in_graph`) takes its token's GID, and a key without
+        // one is an error, not a silent fallback; the native record publisher has no token.
+        let gid_of = |key: &str, in_graph: bool| -> Result<[u8; 16], String> {
+            match gids.iter().find(|(k, _)| k == key) {
+                Some(&(_, g)) => Ok(g),
+                None if in_graph && self.graph.is_some() => {
+                    Err(format!("no graph token declares the publisher key {key}"))
+                }
+                None => Ok(ros2::gid_for(&zid, key)),
+            }
         };
-        let publisher = |template: &str, urgent: bool| -> Result<Out, String> {
+        let publisher = |template: &str, urgent: bool, in_graph: bool| -> Result<Out, String> {
             let key = key_for(template, &s.id);
-            let gid = gid_of(&key);
+            let gid = gid_of(&key, in_graph)?;
             let b = self.session.declare_publisher(declare(key.clone())?);
             let b = if urgent {
                 b.priority(Priority::InteractiveHigh)
@@ -434,10 +440,10 @@ impl Shared {
             declare(pattern.key_for(&s.id))?;
         }
         let (corrected, record) = (
-            publisher(&k.corrected, false)?,
-            k.record.as_deref().map(|t| publisher(t, false)).transpose()?,
+            publisher(&k.corrected, false, true)?,
+            k.record.as_deref().map(|t| publisher(t, false, false)).transpose()?,
         );
-        let (alarm, status) = (publisher(&k.alarm, true)?, publisher(&k.status, true)?);
+        let (alarm, status) = (publisher(&k.alarm, true, true)?, publisher(&k.status, true, true)?);
         Ok(StreamState {
             shared: s.clone(),
             filter: self.new_filter()?,
