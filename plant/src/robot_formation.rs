@@ -107,6 +107,7 @@ mod vr {
     pub const ROUTE: u32 = 30;
     pub const ROUTE_ACCEL: u32 = 31;
     pub const WAYPOINT_COUNT: u32 = 32;
+    pub const ODOMETRY_SCALE: u32 = 33;
     /// `waypoint[k].<field>` = WAYPOINT_BASE + 4(k−1) + field (x, y, speed, dwell).
     pub const WAYPOINT_BASE: u32 = 40;
     /// `robot[i].<field>` = OUTPUT_BASE + 10(i−1) + field index.
@@ -127,7 +128,7 @@ const OUTPUT_FIELDS: [(&str, &str, &str); 9] = [
     (
         "vx_odom",
         "m/s",
-        "velocity along X from wheel odometry and heading (independent of the position sensor)",
+        "velocity along X from wheel odometry and heading (independent of the position sensor; odometry_scale times the true one)",
     ),
     ("vy_odom", "m/s", "velocity along Y from wheel odometry and heading"),
     ("ref_x", "m", "reference point of the local controller, X"),
@@ -431,6 +432,8 @@ struct Params {
     position_gain: f64,
     heading_gain: f64,
     noise_std: f64,
+    /// The wheel odometry reports this times the robots' true velocity.
+    odometry_scale: f64,
     seed: i32,
     formation: [[f64; 2]; N],
     route: i32,
@@ -619,10 +622,11 @@ impl RobotFormation {
             let (v, omega) = self.command(robot.theta, vd);
             let robot = &mut self.robots[i];
             robot.theta = wrap(robot.theta + omega * ts);
-            robot.vx_odom = v * robot.theta.cos();
-            robot.vy_odom = v * robot.theta.sin();
-            robot.x += robot.vx_odom * ts;
-            robot.y += robot.vy_odom * ts;
+            let (vx, vy) = (v * robot.theta.cos(), v * robot.theta.sin());
+            robot.x += vx * ts;
+            robot.y += vy * ts;
+            robot.vx_odom = self.p.odometry_scale * vx;
+            robot.vy_odom = self.p.odometry_scale * vy;
             if i > 0 {
                 robot.r[0] += rate[i][0] * ts;
                 robot.r[1] += rate[i][1] * ts;
@@ -672,6 +676,7 @@ fn default_params() -> Params {
         position_gain: 1.0,
         heading_gain: 4.0,
         noise_std: 0.0,
+        odometry_scale: 1.0,
         seed: 1,
         formation: FORMATION,
         route: 0,
@@ -711,6 +716,7 @@ impl FmuModel for RobotFormation {
             Variable::real_parameter("heading_gain", vr::HEADING_GAIN, d.heading_gain, "1/s", "Local controller: gain on the heading error").real_range(Some(0.0), None),
             Variable::real_parameter("noise_std", vr::NOISE_STD, d.noise_std, "m", "Standard deviation of the Gaussian position-sensor noise").real_range(Some(0.0), None),
             Variable::integer_parameter("seed", vr::SEED, d.seed, "Seed of the sensor noise"),
+            Variable::real_parameter("odometry_scale", vr::ODOMETRY_SCALE, d.odometry_scale, "1", "Scale error of the wheel odometry: vx_odom and vy_odom are this times the true velocity (1 = exact; 0.98 = a wheel radius taken 2 % too small)").real_range(Some(1e-6), None),
             Variable::integer_parameter("route", vr::ROUTE, d.route, ROUTE_DESCRIPTION).integer_range(Some(0), Some(5)),
             Variable::real_parameter("route_accel", vr::ROUTE_ACCEL, d.route_accel, "m/s2", "Acceleration limit of the leader's reference speed on routes 1-5 (start from rest, speed changes, braking to rest at every dwell and at the end)").real_range(Some(1e-6), None),
             Variable::integer_parameter("waypoint_count", vr::WAYPOINT_COUNT, d.waypoint_count, "Route 5 (custom): number of waypoints after the start").integer_range(Some(1), Some(CUSTOM_WAYPOINTS as i32)),
@@ -810,6 +816,7 @@ impl FmuModel for RobotFormation {
             vr::POSITION_GAIN => p.position_gain,
             vr::HEADING_GAIN => p.heading_gain,
             vr::NOISE_STD => p.noise_std,
+            vr::ODOMETRY_SCALE => p.odometry_scale,
             vr::ROUTE_ACCEL => p.route_accel,
             r if (vr::FORMATION_BASE..vr::FORMATION_BASE + 2 * N as u32).contains(&r) => {
                 let k = (r - vr::FORMATION_BASE) as usize;
@@ -873,6 +880,12 @@ impl FmuModel for RobotFormation {
             vr::POSITION_GAIN => p.position_gain = x,
             vr::HEADING_GAIN => p.heading_gain = x,
             vr::NOISE_STD => p.noise_std = x,
+            vr::ODOMETRY_SCALE => {
+                if !(x.is_finite() && x > 0.0) {
+                    return Err(ModelError::invalid("odometry_scale", x, "must be finite and > 0"));
+                }
+                p.odometry_scale = x
+            }
             vr::ROUTE_ACCEL => {
                 if x.is_nan() || x <= 0.0 {
                     return Err(ModelError::invalid("route_accel", x, "must be > 0"));

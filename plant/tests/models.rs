@@ -126,6 +126,47 @@ fn orientation_is_updated_before_the_position() {
 }
 
 #[test]
+fn an_odometry_scale_error_scales_the_reported_velocity_not_the_motion() {
+    let vars = RobotFormation::variables();
+    // (true x of every robot, their vx_odom) over 100 steps with the links on the truth.
+    let drive = |scale: f64| {
+        let mut m = start::<RobotFormation>(|m| m.set_real(vr_of(&vars, "odometry_scale"), scale).unwrap());
+        let mut out = Vec::new();
+        for k in 0..100 {
+            for (j, i) in links() {
+                for axis in 0..2 {
+                    let truth = m.get_real(output_vr(j, if axis == 0 { "x" } else { "y" }));
+                    m.set_real(link_vr(j, i, axis), truth).unwrap();
+                }
+            }
+            m.do_step(k as f64 * 0.05, 0.05, &NoLog).unwrap();
+            out.push(
+                (0..N)
+                    .map(|r| (m.get_real(output_vr(r, "x")), m.get_real(output_vr(r, "vx_odom"))))
+                    .collect::<Vec<_>>(),
+            );
+        }
+        out
+    };
+    let (exact, off) = (drive(1.0), drive(0.98));
+    let mut moving = 0;
+    for (a, b) in exact.iter().zip(&off) {
+        for (&(xa, va), &(xb, vb)) in a.iter().zip(b) {
+            assert_eq!(xa, xb, "the robots move the same");
+            assert!(
+                (vb - 0.98 * va).abs() <= 1e-12 * va.abs().max(1.0),
+                "{vb} against 0.98 * {va}"
+            );
+            moving += usize::from(va.abs() > 0.1);
+        }
+    }
+    assert!(moving > 100, "the robots moved ({moving} samples above 0.1 m/s)");
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        start::<RobotFormation>(|m| assert!(m.set_real(vr_of(&vars, "odometry_scale"), bad).is_err(), "{bad}"));
+    }
+}
+
+#[test]
 fn sensor_noise_is_seeded_and_has_the_set_spread() {
     let vars = RobotFormation::variables();
     let noisy = |seed: i32| {

@@ -82,6 +82,10 @@ pub struct CampaignArgs {
     /// Gives FdiMitigation a parameter value, NAME=VALUE (repeatable).
     #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_setting)]
     set: Vec<(String, Value)>,
+    /// Gives RobotFormation a parameter value in every run with something in the link,
+    /// NAME=VALUE (repeatable; e.g. odometry_scale=0.98)
+    #[arg(long = "plant-set", value_name = "NAME=VALUE", value_parser = parse_setting)]
+    plant_set: Vec<(String, Value)>,
     /// Writes case N's setup and its run, sample by sample, as JSON to FILE.
     #[arg(long, num_args = 2, value_names = ["N", "FILE"])]
     trace: Option<Vec<String>>,
@@ -144,6 +148,9 @@ pub fn main(args: CampaignArgs, root: &Path) -> Result<(), String> {
     for (name, value) in args.set {
         // Parameters live for the whole run; leaking the name keeps `Options` simple.
         options.mitigation.push((Box::leak(name.into_boxed_str()), value));
+    }
+    for (name, value) in args.plant_set {
+        options.plant.push((Box::leak(name.into_boxed_str()), value));
     }
     if let Some(trace_args) = args.trace {
         let n = trace_args[0]

@@ -53,6 +53,11 @@ pub fn mitigation_parameters(link: &LinkCase) -> Vec<(&'static str, Value)> {
 pub struct Options {
     /// FdiMitigation parameters set on top of the defaults (e.g. to compare a setting).
     pub mitigation: Vec<(&'static str, Value)>,
+    /// RobotFormation parameters set on top of the route's and seed's in every run with
+    /// something in the link, attacked or not (e.g. an odometry scale error). The no-attack
+    /// twins keep the plain plant: a parameter that changes the true motion itself would
+    /// change what the deviation is measured against.
+    pub plant: Vec<(&'static str, Value)>,
     /// The learned models' folder given to FdiMitigation (see [`cosim::Setup::models`]).
     pub models: Option<std::path::PathBuf>,
     /// Every run with the mitigation as the per-hop oracle over these forecasters instead
@@ -101,8 +106,10 @@ fn with_options(mut p: Vec<(&'static str, Value)>, options: &Options) -> Vec<(&'
 
 /// The setups of an attacked case: (mitigated, unmitigated).
 pub fn attacked_setups(case: &Case, options: &Options) -> (Setup, Setup) {
+    let mut plant = plant_parameters(&case.route, case.seed);
+    plant.extend(options.plant.iter().copied());
     let base = Setup {
-        plant: plant_parameters(&case.route, case.seed),
+        plant,
         link: case.link.link,
         attack: Some(attack_parameters(case)),
         mitigation: Some(with_options(mitigation_parameters(&case.link), options)),
@@ -122,7 +129,10 @@ pub fn twin_setup(route: &Route, seed: i32) -> Setup {
 }
 
 pub fn clean_setup(route: &Route, link: &LinkCase, seed: i32, options: &Options) -> Setup {
+    let mut plant = plant_parameters(route, seed);
+    plant.extend(options.plant.iter().copied());
     Setup {
+        plant,
         mitigation: Some(with_options(mitigation_parameters(link), options)),
         models: options.models.clone(),
         link: link.link,
@@ -287,4 +297,26 @@ pub fn campaign(scope: Scope, threads: usize, options: &Options) -> Result<Resul
         clean,
         oracle_choices,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plant_settings_reach_the_runs_with_something_in_the_link_and_not_the_twins() {
+        let options = Options {
+            plant: vec![("odometry_scale", Value::Real(0.98))],
+            ..Options::default()
+        };
+        let case = &matrix::cases(Scope::Smoke)[0];
+        let has = |s: &Setup| s.plant.contains(&("odometry_scale", Value::Real(0.98)));
+        let (m, u) = attacked_setups(case, &options);
+        assert!(has(&m) && has(&u));
+        assert!(has(&clean_setup(&case.route, &case.link, case.seed, &options)));
+        assert!(!has(&twin_setup(&case.route, case.seed)));
+        assert!(!has(&noise_free_setup(&case.route, &case.link, case.seed)));
+        let (m, _) = attacked_setups(case, &Options::default());
+        assert!(!has(&m));
+    }
 }
