@@ -17,15 +17,16 @@ const LEGS: [f64; 6] = [0.7, 0.0, -0.5, 0.3, 0.0, 0.6];
 
 /// (alarm samples, episodes, largest |output − measurement|).
 fn run(scale: f64, seed: u64, max_alarm_aux: usize) -> (usize, usize, f64) {
+    let defaults = MitigatorConfig::default();
+    let ar = ArConfig {
+        use_aux: true,
+        rate_gain: TS,
+        ..defaults.ar
+    };
     let cfg = MitigatorConfig {
-        ar: ArConfig {
-            order: 2,
-            window: 60,
-            use_aux: true,
-            rate_gain: TS,
-        },
+        ar,
         max_alarm_aux,
-        ..MitigatorConfig::default()
+        ..defaults
     };
     let mut m = Mitigator::new(cfg).expect("the defaults are valid");
     let mut noise = Rng::new(seed);
