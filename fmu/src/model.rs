@@ -65,6 +65,7 @@ pub mod vr {
     pub const ACCEL_LIMIT: u32 = 24;
     pub const RECKON_HORIZON: u32 = 25;
     pub const CLASSIFIER_STEPS: u32 = 26;
+    pub const RATE_TOLERANCE: u32 = 27;
     pub const Y_MEASURED: u32 = 20;
     pub const AUX_RATE: u32 = 21;
     pub const Y_CORRECTED: u32 = 30;
@@ -229,7 +230,7 @@ impl FmuModel for FdiMitigation {
             Variable::real_parameter("sample_period", vr::SAMPLE_PERIOD, 0.05, "s", "Sampling period Ts of the measured signal: one sample per period").real_range(Some(MIN_SAMPLE_PERIOD), None),
             Variable::integer_parameter("ar_order", vr::AR_ORDER, d.ar_order as i32, "Order p of the least-squares AR forecaster (on increments)").integer_range(Some(0), Some(fdi_pipeline::estimator::MAX_ORDER as i32)),
             Variable::integer_parameter("window", vr::WINDOW, d.window as i32, "Rows of trusted history the forecaster is fitted on (the paper's window k)").integer_range(Some(1), Some(100_000)),
-            Variable::boolean_parameter("use_aux_rate", vr::USE_AUX_RATE, d.use_aux_rate, "Dead-reckon with aux_rate (the rate of the measured quantity from an independent source, e.g. wheel odometry) and enable the drift test. The rate must be calibrated to well under 1 %: with a scale error of 1 % the campaign shows false alarms of up to a minute and corrections of 0.2 m without attack (README)"),
+            Variable::boolean_parameter("use_aux_rate", vr::USE_AUX_RATE, d.use_aux_rate, "Dead-reckon with aux_rate (the rate of the measured quantity from an independent source, e.g. wheel odometry) and enable the drift test. The rate must be the measured quantity's derivative: a gain error beyond rate_tolerance hands the run over to signal only (README, \"With odometry, a rate with a scale error\")"),
             Variable::enum_parameter("mode", vr::MODE, "MitigationMode", 0, "0=gated (trusted history, residual gate), 1=paper (literal eqs 3.15-3.16)"),
             Variable::enum_parameter("forecaster", vr::FORECASTER, "ForecasterKind", ForecasterKind::LeastSquares.code(), "0=least_squares (AR(p)/ARX), 1=learned_stack (Stage I + eq 3.13 selection among the base models in resources/models), 2..9=one base model alone (numbers of selected_model); the learned ones read the signal only, sigma = running RMS of their residuals"),
             Variable::real_parameter("cusum_drift", vr::CUSUM_DRIFT, d.cusum_drift, "", "CUSUM drift kappa, in residual standard deviations"),
@@ -243,6 +244,7 @@ impl FmuModel for FdiMitigation {
             Variable::real_parameter("max_mitigation", vr::MAX_MITIGATION, DEFAULT_MAX_MITIGATION, "s", "Longest an alarm may last; after it the output follows degraded_policy and status reports 2 (degraded) until the measurement is consistent with itself again. 0 = unbounded (a free run may then extrapolate for ever)").real_range(Some(0.0), None),
             Variable::real_parameter("max_dead_reckoning", vr::MAX_DEAD_RECKONING, 0.0, "s", "With use_aux_rate: longest an alarm may last (the forecast is dead reckoning from aux_rate, whose error grows only with the rate's own error); 0 = unbounded (default)").real_range(Some(0.0), None),
             Variable::real_parameter("reckon_horizon", vr::RECKON_HORIZON, DEFAULT_RECKON_HORIZON, "s", "With use_aux_rate: time constant of the long-horizon dead reckoning (aux_rate integrated, pulled towards trusted measurements with this time constant); a measurement back in agreement with it ends an alarm, e.g. one raised by the end of a drift that came in too slowly to be seen. 0 = off").real_range(Some(0.0), None),
+            Variable::real_parameter("rate_tolerance", vr::RATE_TOLERANCE, d.rate_tolerance, "1", "With use_aux_rate: the relative gain error of aux_rate (its motion against y_measured's, fitted on trusted samples) above which the rate is taken as miscalibrated: a warning is logged and the rest of the run is mitigated signal only. 0 = never").real_range(Some(0.0), None),
             Variable::integer_parameter("degraded_policy", vr::DEGRADED_POLICY, 0, "What the output does once an alarm outlasted max_mitigation: 0 = pass the measurement through (as without mitigation), 1 = hold the last output").integer_range(Some(0), Some(1)),
             Variable::real_parameter("rate_limit", vr::RATE_LIMIT, d.rate_limit, "", "Signal only: the largest rate (per second) the plant can give the measured quantity; an increment beyond it cannot end an alarm. Default: the robots' speed bound wheel_radius*wheel_speed_max = 2 m/s. 0 = no bound").real_range(Some(0.0), None),
             Variable::real_parameter("accel_limit", vr::ACCEL_LIMIT, d.accel_limit, "", "Signal only: the acceleration (per second squared) the plausibility envelope allows the measured quantity beyond its motion before an alarm; in alarm the output is kept no farther from any value in the envelope than the measurement is (a measurement inside it passes, an attack larger than it is removed). 0 = no envelope (the output is the free run)").real_range(Some(0.0), None),
@@ -279,6 +281,7 @@ impl FmuModel for FdiMitigation {
             vr::MAX_MITIGATION => c.max_mitigation,
             vr::MAX_DEAD_RECKONING => c.max_dead_reckoning,
             vr::RECKON_HORIZON => c.reckon_horizon,
+            vr::RATE_TOLERANCE => c.rate_tolerance,
             vr::RATE_LIMIT => c.rate_limit,
             vr::ACCEL_LIMIT => c.accel_limit,
             vr::CUSUM_DRIFT => c.cusum_drift,
@@ -312,6 +315,12 @@ impl FmuModel for FdiMitigation {
                     return Err(ModelError::invalid("rate_limit", x, "must be finite and >= 0"));
                 }
                 c.rate_limit = x
+            }
+            vr::RATE_TOLERANCE => {
+                if !(x.is_finite() && x >= 0.0) {
+                    return Err(ModelError::invalid("rate_tolerance", x, "must be finite and >= 0"));
+                }
+                c.rate_tolerance = x
             }
             vr::RECKON_HORIZON => {
                 if !(x.is_finite() && x >= 0.0) {
@@ -459,7 +468,15 @@ impl FmuModel for FdiMitigation {
             .ok_or_else(|| ModelError::Failed("not initialised".into()))?;
         for _ in 0..n {
             let e = f.evaluate(self.y, self.aux);
+            let miscalibrated = f.rate_miscalibrated();
             f.commit(&e, self.y, self.aux);
+            if f.rate_miscalibrated() && !miscalibrated {
+                let at = self.t0 + self.k as f64 * ts;
+                log.warning(format_args!(
+                    "aux_rate disagrees with y_measured (t = {at}): a gain of {:.3} fits their motion, not 1. The rest of the run is mitigated signal only; calibrate the rate, or switch use_aux_rate off",
+                    f.rate_gain()
+                ));
+            }
             self.current = Output::from(&e);
             if e.alarm != self.last_alarm {
                 let at = self.t0 + self.k as f64 * ts;

@@ -477,6 +477,8 @@ fn with_the_rate_an_unseen_drift_that_ends_is_released_by_the_long_reckoning() {
             0.0
         }
     };
+    // The rate's check off: an unseen ramp while moving at one speed fits a rate with a
+    // gain error, which the check would hand over to signal only before the ramp ends.
     let aux = |reckon_horizon: usize| MitigatorConfig {
         ar: ArConfig {
             order: 2,
@@ -485,6 +487,7 @@ fn with_the_rate_an_unseen_drift_that_ends_is_released_by_the_long_reckoning() {
             rate_gain: TS,
         },
         reckon_horizon,
+        rate_tolerance: 0.0,
         ..MitigatorConfig::default()
     };
     let outcome = |cfg: MitigatorConfig| {
@@ -514,4 +517,53 @@ fn with_the_rate_an_unseen_drift_that_ends_is_released_by_the_long_reckoning() {
         held > 29.0 && offset > 0.05,
         "without: last alarm {held} s, offset {offset}"
     );
+}
+
+/// With the rate at a 5 % scale error, no attack, 10 minutes of legs with stops and speed
+/// changes: the largest |output − measurement| [m], measured 0.000 (the check hands over to
+/// signal only before any alarm; without it 5.0 m, `cargo run --example odometry_scale`).
+const SCALE_ERROR_CORRECTION: f64 = 0.005;
+
+#[test]
+fn with_the_rate_a_miscalibrated_rate_hands_the_run_over_to_signal_only() {
+    let legs = [0.7, 0.0, -0.5, 0.3, 0.0, 0.6];
+    let run = |scale: f64, rate_tolerance: f64| {
+        let cfg = MitigatorConfig {
+            ar: ArConfig {
+                use_aux: true,
+                rate_gain: TS,
+                ..MitigatorConfig::default().ar
+            },
+            rate_tolerance,
+            ..MitigatorConfig::default()
+        };
+        let mut m = Mitigator::new(cfg).unwrap();
+        let mut noise = Noise(SplitMix64(5));
+        let (mut x, mut worst, mut alarms) = (0.0, 0.0f64, 0);
+        let mut handed_over = None;
+        for k in 0..12_000 {
+            let v = legs[(k as f64 * TS / 20.0) as usize % legs.len()];
+            x += v * TS;
+            let y = x + 0.02 * noise.gaussian();
+            let e = m.step(y, scale * v);
+            worst = worst.max((e.output - y).abs());
+            alarms += usize::from(e.alarm);
+            if m.rate_miscalibrated() && handed_over.is_none() {
+                handed_over = Some((k as f64 * TS, m.rate_gain()));
+            }
+        }
+        (worst, alarms, handed_over)
+    };
+    // Exact: never handed over, and nothing corrected.
+    let (worst, alarms, handed) = run(1.0, 0.005);
+    assert_eq!((worst, alarms, handed), (0.0, 0, None));
+    // 5 % short: handed over within the first leg, the measured motion fitted as 1/0.95
+    // times the rate's.
+    let (worst, _, handed) = run(0.95, 0.005);
+    let (at, gain) = handed.expect("the check finds the scale error");
+    assert!(at < 20.0 && (gain - 1.0 / 0.95).abs() < 0.01, "at {at} s, gain {gain}");
+    assert!(worst <= SCALE_ERROR_CORRECTION, "largest correction {worst}");
+    // Without the check (rate_tolerance = 0) the dead reckoning of a false alarm runs away.
+    let (worst, _, handed) = run(0.95, 0.0);
+    assert!(handed.is_none() && worst > 1.0, "without the check: {worst}");
 }

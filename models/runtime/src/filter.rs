@@ -119,6 +119,8 @@ pub struct FilterConfig {
     pub max_dead_reckoning: f64,
     /// Seconds (0 = off).
     pub reckon_horizon: f64,
+    /// Relative gain error of the rate above which it is taken as miscalibrated (0 = never).
+    pub rate_tolerance: f64,
     pub degraded_policy: DegradedPolicy,
     /// Per second.
     pub rate_limit: f64,
@@ -157,6 +159,7 @@ impl Default for FilterConfig {
             max_mitigation: DEFAULT_MAX_MITIGATION,
             max_dead_reckoning: 0.0,
             reckon_horizon: DEFAULT_RECKON_HORIZON,
+            rate_tolerance: d.rate_tolerance,
             degraded_policy: d.degraded_policy,
             rate_limit: d.rate_limit,
             accel_limit: d.accel_limit,
@@ -220,6 +223,7 @@ impl FilterConfig {
             level_shift: self.level_shift,
             accel_limit: self.accel_limit,
             reckon_horizon: self.samples_of(self.reckon_horizon),
+            rate_tolerance: self.rate_tolerance,
         })
     }
 }
@@ -368,6 +372,17 @@ impl Filter {
     /// `selected_model`: 1 for the least-squares AR.
     pub fn selected_model(&self) -> i32 {
         self.choice().map_or(model_index::LEAST_SQUARES_AR, |c| c.model)
+    }
+
+    /// With the rate: whether the rate was found miscalibrated, so that the outputs are
+    /// signal-only for the rest of the run ([`Mitigator::rate_miscalibrated`]).
+    pub fn rate_miscalibrated(&self) -> bool {
+        self.mitigator.rate_miscalibrated()
+    }
+
+    /// With the rate: the rate's gain as the check fits it (1 without the rate).
+    pub fn rate_gain(&self) -> f64 {
+        self.mitigator.rate_gain()
     }
 
     /// Samples committed.

@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 use super::ar::{ArConfig, ArForecaster, MAX_ORDER};
 use super::gate::{GateConfig, GateState};
 use super::history::{History, Sample};
+use super::rate_check::RateCheck;
 use super::window::{fill_window, ForecastChoice, WindowForecaster};
 
 /// After a degraded alarm ends, new alarms are degraded at once for this many times
@@ -79,6 +80,10 @@ pub struct MitigatorConfig {
     /// disagrees: the forecast may start from a drift that came in too slowly to be seen,
     /// whose end raised the alarm. 0 = off.
     pub reckon_horizon: usize,
+    /// With the rate: the gain error of the rate, relative, above which the rate is taken
+    /// as miscalibrated and the run goes on signal only ([`RateCheck`]); 0 = never (the
+    /// signal-only twin is then not kept).
+    pub rate_tolerance: f64,
 }
 
 /// Signal only, a jump followed by a measurement that moves as the plant did is either the
@@ -142,6 +147,7 @@ impl Default for MitigatorConfig {
             level_shift: LevelShift::Accept,
             accel_limit: 0.5,
             reckon_horizon: 400,
+            rate_tolerance: super::rate_check::TOLERANCE,
         }
     }
 }
@@ -190,6 +196,9 @@ impl MitigatorConfig {
         }
         if !(self.accel_limit.is_finite() && self.accel_limit >= 0.0) {
             return err(format!("Expected accel_limit >= 0, got {}", self.accel_limit));
+        }
+        if !(self.rate_tolerance.is_finite() && self.rate_tolerance >= 0.0) {
+            return err(format!("Expected rate_tolerance >= 0, got {}", self.rate_tolerance));
         }
         if self.trend_window < 2 {
             return err(format!("Expected trend_window >= 2, got {}", self.trend_window));
@@ -346,6 +355,12 @@ pub struct Mitigator {
     /// samples that placed it.
     reckoned: f64,
     reckon_count: u64,
+    /// With the rate: the signal-only mitigator that runs beside this one on the same
+    /// samples, the check of the rate against the measurement, and the evaluations of the
+    /// latest sample by this one and by the twin (for `commit`).
+    twin: Option<Box<Mitigator>>,
+    rate_check: RateCheck,
+    pending: Option<(u64, Evaluation, Evaluation)>,
 }
 
 impl Mitigator {
@@ -394,8 +409,38 @@ impl Mitigator {
             cached: None,
             reckoned: f64::NAN,
             reckon_count: 0,
+            twin: if cfg.ar.use_aux && cfg.rate_tolerance > 0.0 {
+                Some(Box::new(Mitigator::new(Self::signal_only_config(cfg))?))
+            } else {
+                None
+            },
+            rate_check: RateCheck::default(),
+            pending: None,
             cfg,
         })
+    }
+
+    /// The configuration of the signal-only twin: this one without the rate.
+    fn signal_only_config(cfg: MitigatorConfig) -> MitigatorConfig {
+        MitigatorConfig {
+            ar: ArConfig {
+                use_aux: false,
+                ..cfg.ar
+            },
+            ..cfg
+        }
+    }
+
+    /// With the rate: whether the rate was found miscalibrated ([`RateCheck`]), so that the
+    /// outputs are the signal-only twin's for the rest of the run.
+    pub fn rate_miscalibrated(&self) -> bool {
+        self.rate_check.miscalibrated
+    }
+
+    /// With the rate: the rate's gain as [`RateCheck`] fits it (1 before any motion or
+    /// without the rate).
+    pub fn rate_gain(&self) -> f64 {
+        self.rate_check.gain()
     }
 
     /// The plugged-in forecaster's current choice (None with the AR forecaster).
@@ -558,7 +603,25 @@ impl Mitigator {
     /// Every number it returns is finite: a measurement beyond ±[`MAX_ABS_INPUT`] counts as
     /// lost, an untrusted rate is replaced by the last committed one ([`Mitigator::rate`]),
     /// and an output that still overflowed is held at the last committed one.
+    ///
+    /// With the rate, the signal-only twin evaluates the sample too; once the rate has been
+    /// found miscalibrated ([`Mitigator::rate_miscalibrated`]) its evaluation is the one
+    /// returned.
     pub fn evaluate(&mut self, y: f64, u: f64) -> Evaluation {
+        let own = self.evaluate_own(y, u);
+        let Some(twin) = self.twin.as_mut() else {
+            return own;
+        };
+        let alone = twin.evaluate(y, u);
+        self.pending = Some((self.samples, own, alone));
+        if self.rate_check.miscalibrated {
+            alone
+        } else {
+            own
+        }
+    }
+
+    fn evaluate_own(&mut self, y: f64, u: f64) -> Evaluation {
         let (y, u) = (admitted(y), self.rate(u));
         let mut e = self.evaluate_admitted(y, u);
         self.bound_by_envelope(&mut e, y);
@@ -1110,6 +1173,32 @@ impl Mitigator {
 
     /// Commits an evaluation of `(y, u)` made by [`Mitigator::evaluate`] on this state.
     pub fn commit(&mut self, e: &Evaluation, y: f64, u: f64) {
+        if self.twin.is_none() {
+            return self.commit_own(e, y, u);
+        }
+        let (own, alone) = match self.pending.take() {
+            Some((k, own, alone)) if k == self.samples => (own, alone),
+            _ => {
+                let own = self.evaluate_own(y, u);
+                let alone = self.twin.as_mut().map_or(own, |t| t.evaluate(y, u));
+                (own, alone)
+            }
+        };
+        self.commit_own(&own, y, u);
+        if let Some(t) = self.twin.as_mut() {
+            t.commit(&alone, y, u);
+        }
+        let sigma = self.sigma();
+        self.rate_check.update(
+            &self.history,
+            self.cfg.drift_window,
+            self.cfg.ar.rate_gain,
+            sigma,
+            self.cfg.rate_tolerance,
+        );
+    }
+
+    fn commit_own(&mut self, e: &Evaluation, y: f64, u: f64) {
         let (y, u) = (admitted(y), self.rate(u));
         if e.replace > 0 {
             for b in 0..e.replace {
@@ -1233,6 +1322,8 @@ impl Mitigator {
             reckoned: self.reckoned,
             reckon_count: self.reckon_count,
             forecaster: self.learned.as_ref().map(|f| f.export_state()),
+            twin: self.twin.as_ref().map(|t| Box::new(t.export_state())),
+            rate_check: self.rate_check,
         }
     }
 
@@ -1258,7 +1349,8 @@ impl Mitigator {
             .iter()
             .all(|x| x.is_finite())
             && [s.drift_var, s.resid_var, s.slope_memory].iter().all(|x| x.is_finite())
-            && !s.reckoned.is_infinite();
+            && !s.reckoned.is_infinite()
+            && s.rate_check.is_finite();
         let counters = [
             g.free_len,
             g.alarm_len,
@@ -1282,6 +1374,23 @@ impl Mitigator {
                 self.ar.coefficients().len()
             )));
         }
+        // The twin's state goes into a fresh twin, swapped in once everything is accepted. A
+        // state saved before the twin existed starts it afresh (its warm-up, and a rate
+        // judged again).
+        let twin = match (&self.twin, &s.twin) {
+            (Some(_), Some(state)) => {
+                let mut t = Mitigator::new(Self::signal_only_config(self.cfg))?;
+                t.import_state(state)?;
+                Some(Box::new(t))
+            }
+            (Some(_), None) => Some(Box::new(Mitigator::new(Self::signal_only_config(self.cfg))?)),
+            (None, None) => None,
+            (None, Some(_)) => {
+                return Err(ConfigError(
+                    "state holds a signal-only twin, the configuration uses no rate".into(),
+                ))
+            }
+        };
         match (self.learned.as_mut(), &s.forecaster) {
             (Some(f), Some(state)) => f.import_state(state)?,
             (None, None) => {}
@@ -1306,6 +1415,13 @@ impl Mitigator {
         self.probation = s.probation;
         self.reckoned = s.reckoned;
         self.reckon_count = s.reckon_count;
+        self.rate_check = if s.twin.is_some() {
+            s.rate_check
+        } else {
+            RateCheck::default()
+        };
+        self.twin = twin;
+        self.pending = None;
         self.cached = None;
         Ok(())
     }
@@ -1337,6 +1453,12 @@ pub struct MitigatorState {
     pub reckoned: f64,
     pub reckon_count: u64,
     pub forecaster: Option<Vec<f64>>,
+    /// With the rate: the signal-only twin's state and the rate's check (absent in a state
+    /// saved before they were kept).
+    #[serde(default)]
+    pub twin: Option<Box<MitigatorState>>,
+    #[serde(default)]
+    pub rate_check: RateCheck,
 }
 
 #[cfg(test)]

@@ -18,6 +18,7 @@ mod gate;
 mod history;
 mod least_squares;
 mod mitigator;
+mod rate_check;
 mod window;
 
 pub use ar::{ArConfig, ArForecaster, MAX_ORDER};
@@ -29,6 +30,7 @@ pub use mitigator::{
     ConfigError, DegradedPolicy, Evaluation, LevelShift, Mitigator, MitigatorConfig, MitigatorState, Mode, Status,
     MAX_ABS_INPUT, MAX_ABS_SCORE,
 };
+pub use rate_check::RateCheck;
 pub use window::{fill_window, ForecastChoice, WindowForecaster};
 
 /// Index of each base model in the stack, as reported by `selected_model`.
