@@ -108,7 +108,40 @@ def test_the_bridge_gives_the_fmus_outputs_bit_for_bit(dist, bridge, use_aux_rat
         assert s["rejected"] == garbage + 1  # the garbage and the NaN
         assert (s["missed"], s["late"], s["dropped"], s["restarts"]) == (1, 0, 0, 0)
         assert s["published"] == N - 1
+        # The rate is the true speed: its check finds no error (and without it, no report).
+        assert s.get("rate_miscalibrated") is (False if use_aux_rate else None), s
+        assert s["rate_handovers"] == 0
         assert b.alive()
+    finally:
+        z.close()
+
+
+def test_a_miscalibrated_rate_is_reported_and_its_stream_handed_over_to_signal_only(dist, bridge):
+    # An odometry that reads 5 % short and no attack: the filter's rate check hands the
+    # stream over to signal only, the counters report it once, with the gain the check
+    # fitted, and the outputs stay the FMU's bit for bit.
+    rng = np.random.default_rng(11)
+    t = np.arange(N) * TS
+    v = np.minimum(t / 2.0, 1.0) * 0.7 * (t < 20.0)
+    y = np.cumsum(v) * TS + rng.normal(0.0, 0.02, N)
+    rate = 0.95 * v
+    expected = through_the_fmu(dist, {"use_aux_rate": True}, y, rate)
+
+    b = bridge({"filter": {"use_aux_rate": True}, "keys": {"rate": "robot/*/odom/rate"}, "queue_depth": 100000})
+    z = session([b.endpoint])
+    try:
+        records = Collector(z, "robot/r2/pose/record", record)
+        time.sleep(0.5)
+        for k in range(N):
+            z.put("robot/r2/odom/rate", measurement(k, t[k], rate[k]))
+            z.put("robot/r2/pose/measured", measurement(k, t[k], y[k]))
+        got = {r[1][0]: r[1][3:] for r in records.wait_for(N)}
+        assert [got[k] for k in range(N)] == [tuple(e) for e in expected]
+        st = b.stats(z)
+        s = st["per_stream"]["r2"]
+        assert s["rate_miscalibrated"] is True, s
+        assert abs(s["rate_gain"] - 1 / 0.95) < 0.005, s
+        assert s["rate_handovers"] == 1 and st["totals"]["rate_handovers"] == 1, st
     finally:
         z.close()
 

@@ -45,9 +45,15 @@ pub struct Counters {
     pub restarts: AtomicU64,
     /// Puts that zenoh refused.
     pub publish_errors: AtomicU64,
+    /// Streams whose rate the filter's check found miscalibrated, so that they are
+    /// mitigated signal only from then on (with the rate only; at most 1 per stream and
+    /// filter, a restart starts a new check).
+    pub rate_handovers: AtomicU64,
 }
 
-const COUNTER_NAMES: [&str; 8] = [
+const COUNTERS: usize = 9;
+
+const COUNTER_NAMES: [&str; COUNTERS] = [
     "received",
     "published",
     "dropped",
@@ -56,10 +62,11 @@ const COUNTER_NAMES: [&str; 8] = [
     "late",
     "restarts",
     "publish_errors",
+    "rate_handovers",
 ];
 
 impl Counters {
-    fn all(&self) -> [&AtomicU64; 8] {
+    fn all(&self) -> [&AtomicU64; COUNTERS] {
         [
             &self.received,
             &self.published,
@@ -69,20 +76,21 @@ impl Counters {
             &self.late,
             &self.restarts,
             &self.publish_errors,
+            &self.rate_handovers,
         ]
     }
 
-    fn values(&self) -> [u64; 8] {
+    fn values(&self) -> [u64; COUNTERS] {
         self.all().map(|c| c.load(Ordering::Relaxed))
     }
 
-    fn add(&self, v: &[u64; 8]) {
+    fn add(&self, v: &[u64; COUNTERS]) {
         for (c, x) in self.all().iter().zip(v) {
             c.fetch_add(*x, Ordering::Relaxed);
         }
     }
 
-    fn json(v: &[u64; 8]) -> serde_json::Value {
+    fn json(v: &[u64; COUNTERS]) -> serde_json::Value {
         COUNTER_NAMES
             .iter()
             .zip(v)
@@ -117,6 +125,10 @@ pub struct Stream {
     /// The last published status and alarm, for the counters' report.
     status: AtomicI32,
     alarm: AtomicBool,
+    /// With the rate: the rate's gain as the filter's check fits it (f64 bits), and
+    /// whether the check handed the stream over to signal only.
+    rate_gain: AtomicU64,
+    rate_miscalibrated: AtomicBool,
     /// Evicted and its counters moved to the retired ones: a sample still queued on it is
     /// counted as dropped there.
     retired: AtomicBool,
@@ -212,6 +224,8 @@ impl Shared {
             counters: Counters::default(),
             status: AtomicI32::new(-1),
             alarm: AtomicBool::new(false),
+            rate_gain: AtomicU64::new(1f64.to_bits()),
+            rate_miscalibrated: AtomicBool::new(false),
             retired: AtomicBool::new(false),
         });
         map.insert(s.id.clone(), s.clone());
@@ -380,6 +394,10 @@ impl Shared {
             let mut entry = Counters::json(&v);
             entry["status"] = json!(s.status.load(Ordering::Relaxed));
             entry["alarm"] = json!(s.alarm.load(Ordering::Relaxed));
+            if self.cfg.filter.use_aux_rate {
+                entry["rate_gain"] = json!(f64::from_bits(s.rate_gain.load(Ordering::Relaxed)));
+                entry["rate_miscalibrated"] = json!(s.rate_miscalibrated.load(Ordering::Relaxed));
+            }
             per_stream.insert(id.to_string(), entry);
         }
         json!({
@@ -578,6 +596,7 @@ impl Shared {
         st.next_seq = r.seq.map(|s| s + 1);
         st.last_arrival = input.arrived;
         let o: Output = st.filter.step(r.value, input.aux);
+        self.note_rate_check(st);
         let seq = r.seq.unwrap_or(st.count - 1);
         let ros = self.cfg.format == Format::Ros2;
         let corrected = match &input.message {
@@ -604,6 +623,27 @@ impl Shared {
             self.put(&st.shared, &mut st.status, self.status_payload(o.status), ros);
             st.last_status = Some(o.status);
             st.shared.status.store(o.status, Ordering::Relaxed);
+        }
+    }
+
+    /// With the rate: publishes the check's gain to the counters' report, and counts and
+    /// reports the moment the check hands the stream over to signal only.
+    fn note_rate_check(&self, st: &StreamState) {
+        if !self.cfg.filter.use_aux_rate {
+            return;
+        }
+        let s = &st.shared;
+        s.rate_gain.store(st.filter.rate_gain().to_bits(), Ordering::Relaxed);
+        let now = st.filter.rate_miscalibrated();
+        if now && !s.rate_miscalibrated.swap(true, Ordering::Relaxed) {
+            inc(&s.counters.rate_handovers);
+            eprintln!(
+                "fdi-bridge: stream {}: its rate disagrees with its measurement (a gain of {:.3} fits their motion, not 1); mitigated signal only from now on",
+                s.id,
+                st.filter.rate_gain()
+            );
+        } else if !now {
+            s.rate_miscalibrated.store(false, Ordering::Relaxed);
         }
     }
 
