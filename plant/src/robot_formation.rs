@@ -54,9 +54,10 @@
 //!   dwell: turns of 90° left, 45° right, 90° right, 45° left, taken at speed. About 73 s.
 //! - 3 `speed_changes`: straight along −X through (−6, 0), (−20, 0), (−44, 0), (−52, 0),
 //!   legs at 0.3, 0.7, 1.2, 0.5 m/s, no dwell. About 78 s.
-//! - 4 `patrol`: 7 laps of the 20 m × 12 m rectangle (−20, 0), (−20, −12) at 1 m/s,
-//!   (0, −12) at 0.5 m/s, (0, 0) at 1 m/s with a 5 s dwell at the end of each lap but the
-//!   last, where it stops. About 635 s.
+//! - 4 `patrol`: `patrol_laps` (default 7) laps of the 20 m × 12 m rectangle (−20, 0),
+//!   (−20, −12) at 1 m/s, (0, −12) at 0.5 m/s, (0, 0) at 1 m/s with a 5 s dwell at the end
+//!   of each lap but the last, where it stops. About 635 s with 7 laps (90.7 s a lap);
+//!   318 laps are a working day of 8 h. [`RobotFormation::route`] holds one lap.
 //! - 5 `custom`: `waypoint[1..=waypoint_count]` (`waypoint[k].x`, `.y` absolute in m,
 //!   `.speed` of the leg arriving at k in m/s, `.dwell` at k in s; the dwell of the last
 //!   one is ignored). The defaults, one waypoint at the default destination at 0.7 m/s,
@@ -108,6 +109,7 @@ mod vr {
     pub const ROUTE_ACCEL: u32 = 31;
     pub const WAYPOINT_COUNT: u32 = 32;
     pub const ODOMETRY_SCALE: u32 = 33;
+    pub const PATROL_LAPS: u32 = 34;
     /// `waypoint[k].<field>` = WAYPOINT_BASE + 4(k−1) + field (x, y, speed, dwell).
     pub const WAYPOINT_BASE: u32 = 40;
     /// `robot[i].<field>` = OUTPUT_BASE + 10(i−1) + field index.
@@ -117,7 +119,7 @@ mod vr {
 }
 
 /// Description of the `route` parameter (the presets in short; the module doc has them all).
-const ROUTE_DESCRIPTION: &str = "Route of the leader's reference; waypoints (dx, dy) in m relative to start_x/start_y, routes 1-5 ramp the speed with route_accel and stop at the end. 0 straight: start to destination at ref_speed from t = 0 (the paper). 1 stop_and_dwell: (-12,0) dwell 8 s, (-12,-10) dwell 6 s, (-26,-10) dwell 10 s, (-26,-19), 0.7 m/s, about 94 s. 2 turns: (-12,0), (-12,-10), (-19,-17), (-25,-11), (-35,-11) at 0.7 m/s, no dwell (90 deg left, 45 right, 90 right, 45 left), about 73 s. 3 speed_changes: straight to (-6,0), (-20,0), (-44,0), (-52,0) at 0.3, 0.7, 1.2, 0.5 m/s, about 78 s. 4 patrol: 7 laps of the 20 m x 12 m rectangle (-20,0), (-20,-12) at 1 m/s, (0,-12) at 0.5 m/s, (0,0) at 1 m/s, 5 s dwell per lap, about 635 s. 5 custom: waypoint[1..waypoint_count] (absolute).";
+const ROUTE_DESCRIPTION: &str = "Route of the leader's reference; waypoints (dx, dy) in m relative to start_x/start_y, routes 1-5 ramp the speed with route_accel and stop at the end. 0 straight: start to destination at ref_speed from t = 0 (the paper). 1 stop_and_dwell: (-12,0) dwell 8 s, (-12,-10) dwell 6 s, (-26,-10) dwell 10 s, (-26,-19), 0.7 m/s, about 94 s. 2 turns: (-12,0), (-12,-10), (-19,-17), (-25,-11), (-35,-11) at 0.7 m/s, no dwell (90 deg left, 45 right, 90 right, 45 left), about 73 s. 3 speed_changes: straight to (-6,0), (-20,0), (-44,0), (-52,0) at 0.3, 0.7, 1.2, 0.5 m/s, about 78 s. 4 patrol: patrol_laps (7) laps of the 20 m x 12 m rectangle (-20,0), (-20,-12) at 1 m/s, (0,-12) at 0.5 m/s, (0,0) at 1 m/s, 5 s dwell per lap, about 635 s with 7 laps. 5 custom: waypoint[1..waypoint_count] (absolute).";
 
 const OUTPUT_FIELDS: [(&str, &str, &str); 9] = [
     ("x", "m", "true position along X"),
@@ -184,9 +186,11 @@ const PATROL_LAP: [[f64; 4]; 4] = [
     [0.0, -12.0, 0.5, 0.0],
     [0.0, 0.0, 1.0, 5.0],
 ];
-const PATROL_LAPS: usize = 7;
-const MAX_WAYPOINTS: usize = 1 + PATROL_LAPS * PATROL_LAP.len();
-const _: () = assert!(MAX_WAYPOINTS > CUSTOM_WAYPOINTS);
+/// Default `patrol_laps`, and the largest value it takes.
+const PATROL_LAPS: i32 = 7;
+const MAX_PATROL_LAPS: i32 = 100_000;
+const MAX_WAYPOINTS: usize = 1 + CUSTOM_WAYPOINTS;
+const _: () = assert!(MAX_WAYPOINTS > PATROL_LAP.len());
 
 /// One waypoint of the leader's route (absolute position).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -206,6 +210,8 @@ pub struct LeaderReference {
     pub velocity: [f64; 2],
     /// The leg it is on: from waypoint `leg` to `leg + 1` of [`RobotFormation::route`].
     pub leg: usize,
+    /// Laps of the route completed (the patrol; 0 on the other routes).
+    pub lap: usize,
 }
 
 /// The polyline of a route, with its leg lengths and directions (fixed size: no allocation).
@@ -214,6 +220,10 @@ struct Route {
     wp: [Waypoint; MAX_WAYPOINTS],
     /// Waypoints including the start (≥ 2); legs = n − 1.
     n: usize,
+    /// Times the waypoints are run (the patrol's laps; 1 on the other routes): at the end
+    /// of each lap but the last, the reference dwells at the last waypoint, which is the
+    /// start, and goes on from leg 0.
+    laps: usize,
     len: [f64; MAX_WAYPOINTS],
     dir: [[f64; 2]; MAX_WAYPOINTS],
 }
@@ -229,6 +239,9 @@ pub struct RouteState {
     v: f64,
     /// Dwell time left at waypoint `leg + 1` (then `s` is the leg length and `v` = 0).
     dwell: f64,
+    /// Laps completed (the patrol).
+    #[serde(default)]
+    lap: usize,
 }
 
 /// Distance (m) under which the reference counts as at a waypoint.
@@ -256,11 +269,7 @@ impl Route {
             1 => relative(&STOP_AND_DWELL, &mut push),
             2 => relative(&TURNS, &mut push),
             3 => relative(&SPEED_CHANGES, &mut push),
-            4 => {
-                for _ in 0..PATROL_LAPS {
-                    relative(&PATROL_LAP, &mut push);
-                }
-            }
+            4 => relative(&PATROL_LAP, &mut push),
             5 => {
                 for w in &p.waypoints[..p.waypoint_count.clamp(1, CUSTOM_WAYPOINTS as i32) as usize] {
                     push(w[0], w[1], w[2], w[3]);
@@ -271,6 +280,7 @@ impl Route {
         let mut route = Route {
             wp,
             n,
+            laps: if p.route == 4 { p.patrol_laps as usize } else { 1 },
             len: [0.0; MAX_WAYPOINTS],
             dir: [[0.0; 2]; MAX_WAYPOINTS],
         };
@@ -303,6 +313,11 @@ impl Route {
     /// Whether the reference comes to rest at waypoint `j`.
     fn stops_at(&self, j: usize) -> bool {
         j == self.n - 1 || self.wp[j].dwell > 0.0
+    }
+
+    /// Whether waypoint `j` on lap `lap` is where the route ends.
+    fn ends_at(&self, j: usize, lap: usize) -> bool {
+        j == self.n - 1 && lap + 1 >= self.laps
     }
 
     fn position(&self, st: &RouteState) -> [f64; 2] {
@@ -343,6 +358,10 @@ impl Route {
             }
             st.dwell = 0.0;
             st.leg += 1;
+            if st.leg == self.n - 1 {
+                st.leg = 0;
+                st.lap += 1;
+            }
             st.s = 0.0;
             rest = 0.0;
         }
@@ -357,7 +376,7 @@ impl Route {
             if self.stops_at(j) {
                 st.s = len;
                 st.v = 0.0;
-                if j < self.n - 1 {
+                if !self.ends_at(j, st.lap) {
                     st.dwell = self.wp[j].dwell;
                 }
                 return;
@@ -438,6 +457,8 @@ struct Params {
     formation: [[f64; 2]; N],
     route: i32,
     route_accel: f64,
+    /// Laps of the patrol (route 4).
+    patrol_laps: i32,
     waypoint_count: i32,
     /// Custom waypoints `[x, y, speed, dwell]`.
     waypoints: [[f64; 4]; CUSTOM_WAYPOINTS],
@@ -508,9 +529,15 @@ impl RobotFormation {
         self.robots = Self::initial_robots(&self.p, &self.route);
     }
 
-    /// The route of the leader's reference (for route 0: start and destination).
+    /// The route of the leader's reference (for route 0: start and destination; for the
+    /// patrol one lap, run [`RobotFormation::laps`] times).
     pub fn route(&self) -> &[Waypoint] {
         self.route.waypoints()
+    }
+
+    /// Times the reference runs [`RobotFormation::route`] (`patrol_laps` on the patrol, else 1).
+    pub fn laps(&self) -> usize {
+        self.route.laps
     }
 
     /// The leader's reference point, its rate and its leg at the current time `t0 + k·Ts`,
@@ -522,12 +549,14 @@ impl RobotFormation {
                 position,
                 velocity,
                 leg: 0,
+                lap: 0,
             }
         } else {
             LeaderReference {
                 position: self.route.position(&self.route_state),
                 velocity: self.route.velocity(&self.route_state),
                 leg: self.route_state.leg,
+                lap: self.route_state.lap,
             }
         }
     }
@@ -681,6 +710,7 @@ fn default_params() -> Params {
         formation: FORMATION,
         route: 0,
         route_accel: 0.5,
+        patrol_laps: PATROL_LAPS,
         waypoint_count: 1,
         waypoints: [[4.0, 7.0, 0.7, 0.0]; CUSTOM_WAYPOINTS],
     }
@@ -719,6 +749,7 @@ impl FmuModel for RobotFormation {
             Variable::real_parameter("odometry_scale", vr::ODOMETRY_SCALE, d.odometry_scale, "1", "Scale error of the wheel odometry: vx_odom and vy_odom are this times the true velocity (1 = exact; 0.98 = a wheel radius taken 2 % too small)").real_range(Some(1e-6), None),
             Variable::integer_parameter("route", vr::ROUTE, d.route, ROUTE_DESCRIPTION).integer_range(Some(0), Some(5)),
             Variable::real_parameter("route_accel", vr::ROUTE_ACCEL, d.route_accel, "m/s2", "Acceleration limit of the leader's reference speed on routes 1-5 (start from rest, speed changes, braking to rest at every dwell and at the end)").real_range(Some(1e-6), None),
+            Variable::integer_parameter("patrol_laps", vr::PATROL_LAPS, d.patrol_laps, "Route 4 (patrol): laps of the rectangle, each about 90.7 s with a 5 s dwell at its end (7: about 635 s; 318: a working day of 8 h)").integer_range(Some(1), Some(MAX_PATROL_LAPS)),
             Variable::integer_parameter("waypoint_count", vr::WAYPOINT_COUNT, d.waypoint_count, "Route 5 (custom): number of waypoints after the start").integer_range(Some(1), Some(CUSTOM_WAYPOINTS as i32)),
         ];
         for k in 0..CUSTOM_WAYPOINTS {
@@ -911,6 +942,7 @@ impl FmuModel for RobotFormation {
         match r {
             vr::ROUTE => self.p.route,
             vr::WAYPOINT_COUNT => self.p.waypoint_count,
+            vr::PATROL_LAPS => self.p.patrol_laps,
             _ => self.p.seed,
         }
     }
@@ -928,6 +960,12 @@ impl FmuModel for RobotFormation {
                     return Err(ModelError::invalid("waypoint_count", value, "must be 1 to 8"));
                 }
                 self.p.waypoint_count = value;
+            }
+            vr::PATROL_LAPS => {
+                if !(1..=MAX_PATROL_LAPS).contains(&value) {
+                    return Err(ModelError::invalid("patrol_laps", value, "must be 1 to 100000"));
+                }
+                self.p.patrol_laps = value;
             }
             _ => self.p.seed = value,
         }
@@ -977,10 +1015,10 @@ impl FmuModel for RobotFormation {
                 "a robot or the route holds a non-finite value".into(),
             ));
         }
-        if st.leg + 1 >= self.route.n {
+        if st.leg + 1 >= self.route.n || st.lap >= self.route.laps {
             return Err(ModelError::BadState(format!(
-                "leg {} of a route with {} waypoints",
-                st.leg, self.route.n
+                "leg {} of lap {} on a route with {} waypoints and {} laps",
+                st.leg, st.lap, self.route.n, self.route.laps
             )));
         }
         self.robots = d.robots;

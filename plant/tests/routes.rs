@@ -86,15 +86,22 @@ fn check_route(name: &str, m: &RobotFormation, path: &[Sample]) -> f64 {
         );
     }
     // Every dwell: the reference stands still at the waypoint for the dwell time, and the
-    // leader has (nearly) stopped by its end.
-    for (j, w) in wps.iter().enumerate().take(wps.len() - 1).skip(1) {
+    // leader has (nearly) stopped by its end. On every lap but the last the last waypoint
+    // has its dwell too.
+    let laps = m.laps();
+    let dwells = (0..laps).flat_map(|lap| {
+        let end = if lap + 1 < laps { wps.len() } else { wps.len() - 1 };
+        (1..end).map(move |j| (lap, j))
+    });
+    for (lap, j) in dwells {
+        let w = wps[j];
         if w.dwell == 0.0 {
             continue;
         }
         let still: Vec<usize> = (0..path.len())
             .filter(|&k| {
                 let r = path[k].reference;
-                r.leg + 1 == j && dist(r.position, w.position) < 1e-9 && speed(&path[k]) == 0.0
+                r.lap == lap && r.leg + 1 == j && dist(r.position, w.position) < 1e-9 && speed(&path[k]) == 0.0
             })
             .collect();
         assert!(!still.is_empty(), "{name}: never rests at waypoint {j}");
@@ -126,7 +133,7 @@ fn check_route(name: &str, m: &RobotFormation, path: &[Sample]) -> f64 {
     let stop = (0..path.len())
         .find(|&k| {
             let r = path[k].reference;
-            r.leg + 2 == wps.len() && dist(r.position, last) < 1e-9 && speed(&path[k]) == 0.0
+            r.lap + 1 == laps && r.leg + 2 == wps.len() && dist(r.position, last) < 1e-9 && speed(&path[k]) == 0.0
         })
         .unwrap_or_else(|| panic!("{name}: the reference never stops at the last waypoint"));
     assert!(path[stop..]
@@ -220,7 +227,11 @@ fn speed_changes_reach_every_leg_speed() {
 #[test]
 fn patrol_lasts_more_than_ten_minutes() {
     let (m, path) = check_preset(4, [0.0, 0.0], 635.2);
-    assert_eq!(m.route().len(), 1 + 7 * 4, "7 laps of the rectangle");
+    assert_eq!(
+        m.route().len(),
+        1 + 4,
+        "one lap of the rectangle, run patrol_laps = 7 times"
+    );
     let moving = |from: f64, to: f64| {
         path[(from / TS) as usize..(to / TS) as usize]
             .iter()
@@ -228,6 +239,27 @@ fn patrol_lasts_more_than_ten_minutes() {
     };
     assert!(moving(590.0, 600.0), "still moving at 590 s");
     assert!(moving(620.0, 630.0));
+}
+
+#[test]
+fn patrol_laps_sets_the_laps_and_the_reference_stops_after_the_last() {
+    let vr = vr_of("patrol_laps");
+    let mut m = start::<RobotFormation>(|m| {
+        m.set_integer(vr_of("route"), 4).unwrap();
+        m.set_integer(vr, 2).unwrap();
+    });
+    assert_eq!((m.laps(), m.get_integer(vr)), (2, 2));
+    let path = run(&mut m, 200.0);
+    let stop = check_route("patrol, 2 laps", &m, &path);
+    // 7 laps take 635.2 s: 5 s of dwell and 90.7 s of driving each, but the last's dwell.
+    assert!(
+        (stop - (635.2 + 5.0) * 2.0 / 7.0 + 5.0).abs() < 0.5,
+        "stops at {stop} s"
+    );
+    assert_eq!(path.iter().map(|s| s.reference.lap).max(), Some(1));
+    for bad in [0, -1, 100_001] {
+        assert!(m.set_integer(vr, bad).is_err(), "patrol_laps = {bad} refused");
+    }
 }
 
 fn outputs(m: &RobotFormation) -> Vec<u64> {
