@@ -8,12 +8,17 @@
 //! `cargo xtask campaign --trace N FILE [--full] [--set NAME=VALUE]... [--oracle ...]` writes smoke (or full-campaign) case N's
 //! setup and its mitigated run (the oracle's, with `--oracle`), sample by sample, with the attacked robot's deviation from
 //! its no-attack twin mitigated and unmitigated, as JSON (the fmpy cross-check reads it).
+//! `cargo xtask working-day [--hours H | --smoke] [--held-out] [--out DIR] [--threads N] [--set NAME=VALUE]...
+//! [--plant-set NAME=VALUE]...`: the patrol for H hours (default 8) on every link, without attack and with an
+//! attack every 20 minutes (`fdi_campaign::day`); writes `DIR/episodes.csv`, `DIR/clean.csv` and `DIR/summary.md`
+//! (default `DIR` = `out/working-day`, `out/working-day-smoke` or `out/working-day-held-out`).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use fdi_campaign::cosim::{deviation, run, Judge, Oracle, Value};
-use fdi_campaign::matrix::{cases, Scope};
+use fdi_campaign::day::{schedule, working_day};
+use fdi_campaign::matrix::{cases, Scope, HELD_OUT_SEEDS, SEEDS};
 use fdi_campaign::{attacked_setups, campaign, report, twin_setup, Options};
 
 fn write(path: &Path, text: &str) -> Result<(), String> {
@@ -48,7 +53,7 @@ fn trace(index: usize, path: &Path, scope: Scope, options: &Options) -> Result<(
         "link": [setup.link.from, setup.link.to, setup.link.axis],
         "stop_time": setup.stop_time,
         "plant": params_json(&setup.plant),
-        "attack": params_json(setup.attack.as_deref().unwrap_or(&[])),
+        "attack": params_json(setup.attack.first().map_or(&[][..], |a| a.as_slice())),
         "mitigation": params_json(setup.mitigation.as_deref().unwrap_or(&[])),
         "y": t.y,
         "y_attacked": t.y_attacked,
@@ -76,16 +81,8 @@ pub struct CampaignArgs {
     /// Output folder (default out/campaign, or out/campaign-smoke).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Worker threads (default: the machine's parallelism).
-    #[arg(long)]
-    threads: Option<usize>,
-    /// Gives FdiMitigation a parameter value, NAME=VALUE (repeatable).
-    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_setting)]
-    set: Vec<(String, Value)>,
-    /// Gives RobotFormation a parameter value in every run with something in the link,
-    /// NAME=VALUE (repeatable; e.g. odometry_scale=0.98)
-    #[arg(long = "plant-set", value_name = "NAME=VALUE", value_parser = parse_setting)]
-    plant_set: Vec<(String, Value)>,
+    #[command(flatten)]
+    settings: Settings,
     /// Writes case N's setup and its run, sample by sample, as JSON to FILE.
     #[arg(long, num_args = 2, value_names = ["N", "FILE"])]
     trace: Option<Vec<String>>,
@@ -117,6 +114,36 @@ pub struct CampaignArgs {
     oracle_judge: String,
 }
 
+/// What the campaign and the working day share: threads and parameter settings.
+#[derive(clap::Args)]
+pub struct Settings {
+    /// Worker threads (default: the machine's parallelism).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Gives FdiMitigation a parameter value, NAME=VALUE (repeatable).
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_setting)]
+    set: Vec<(String, Value)>,
+    /// Gives RobotFormation a parameter value in every run with something in the link,
+    /// NAME=VALUE (repeatable; e.g. odometry_scale=0.98).
+    #[arg(long = "plant-set", value_name = "NAME=VALUE", value_parser = parse_setting)]
+    plant_set: Vec<(String, Value)>,
+}
+
+impl Settings {
+    /// Puts the settings into `options`; returns the number of threads.
+    fn apply(self, options: &mut Options) -> usize {
+        for (name, value) in self.set {
+            // Parameters live for the whole run; leaking the name keeps `Options` simple.
+            options.mitigation.push((Box::leak(name.into_boxed_str()), value));
+        }
+        for (name, value) in self.plant_set {
+            options.plant.push((Box::leak(name.into_boxed_str()), value));
+        }
+        self.threads
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()))
+    }
+}
+
 /// `NAME=VALUE`: an integer, a boolean or a real, by how VALUE reads.
 fn parse_setting(kv: &str) -> Result<(String, Value), String> {
     let (name, value) = kv.split_once('=').ok_or("expected NAME=VALUE")?;
@@ -145,13 +172,7 @@ pub fn main(args: CampaignArgs, root: &Path) -> Result<(), String> {
         }),
         ..Options::default()
     };
-    for (name, value) in args.set {
-        // Parameters live for the whole run; leaking the name keeps `Options` simple.
-        options.mitigation.push((Box::leak(name.into_boxed_str()), value));
-    }
-    for (name, value) in args.plant_set {
-        options.plant.push((Box::leak(name.into_boxed_str()), value));
-    }
+    let threads = args.settings.apply(&mut options);
     if let Some(trace_args) = args.trace {
         let n = trace_args[0]
             .parse()
@@ -175,9 +196,6 @@ pub fn main(args: CampaignArgs, root: &Path) -> Result<(), String> {
             Scope::Full => "out/campaign",
         })
     });
-    let threads = args
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()));
     std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
     let start = Instant::now();
     let results = campaign(scope, threads, &options)?;
@@ -205,6 +223,58 @@ pub fn main(args: CampaignArgs, root: &Path) -> Result<(), String> {
         "campaign ({name}): {} attacked and {} clean cases in {elapsed:.1} s on {threads} threads; wrote {}",
         results.attacked.len(),
         results.clean.len(),
+        out.display()
+    );
+    Ok(())
+}
+
+/// `cargo xtask working-day`: the component in the loop for a working day.
+#[derive(clap::Args)]
+pub struct DayArgs {
+    /// Hours of patrol (default 8).
+    #[arg(long, default_value_t = 8.0)]
+    hours: f64,
+    /// The test suite's subset: 0.75 h (two episodes) on seed 1 (default out/working-day-smoke).
+    #[arg(long, conflicts_with_all = ["held_out", "hours"])]
+    smoke: bool,
+    /// The noise seeds 4, 5, 6 instead of 1, 2, 3 (default out/working-day-held-out).
+    #[arg(long)]
+    held_out: bool,
+    /// Output folder (default out/working-day).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    settings: Settings,
+}
+
+pub fn day_main(args: DayArgs, root: &Path) -> Result<(), String> {
+    let mut options = Options {
+        models: Some(root.join(crate::FMU_MODELS)),
+        ..Options::default()
+    };
+    let threads = args.settings.apply(&mut options);
+    let (hours, seeds, dir) = match (args.smoke, args.held_out) {
+        (true, _) => (fdi_campaign::day::SMOKE_HOURS, vec![SEEDS[0]], "out/working-day-smoke"),
+        (false, true) => (args.hours, HELD_OUT_SEEDS.to_vec(), "out/working-day-held-out"),
+        (false, false) => (args.hours, SEEDS.to_vec(), "out/working-day"),
+    };
+    if !(hours.is_finite() && hours > 0.0 && hours <= 24.0) {
+        return Err(format!("Expected 0 < --hours <= 24, got {hours}"));
+    }
+    let out = args.out.unwrap_or_else(|| root.join(dir));
+    std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let start = Instant::now();
+    let plan = schedule(hours);
+    let results = working_day(hours, &seeds, threads, &options)?;
+    let elapsed = start.elapsed().as_secs_f64();
+    write(&out.join("episodes.csv"), &report::day_episodes_csv(&plan, &results))?;
+    write(&out.join("clean.csv"), &report::day_clean_csv(hours, &results))?;
+    let summary = report::day_summary(hours, &plan, &results);
+    write(&out.join("summary.md"), &summary)?;
+    println!("{summary}");
+    println!(
+        "working day: {hours} h, {} days (links × seeds), each without and with attacks, in {elapsed:.1} s on {threads} threads; wrote {}",
+        results.len(),
         out.display()
     );
     Ok(())

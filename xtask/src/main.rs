@@ -199,6 +199,9 @@ enum Task {
     },
     /// Runs the no-harm campaign (cosim-tests/campaign).
     Campaign(campaign::CampaignArgs),
+    /// Runs the working day: the patrol for hours, without attack and with an attack
+    /// every 20 minutes, on every link of the campaign (cosim-tests/campaign, `day`).
+    WorkingDay(campaign::DayArgs),
     /// Writes the plant's operational training data (npy + manifest.json) for
     /// `python -m models.train`: trusted series and attacked ones with ground truth.
     PlantData {
@@ -216,6 +219,7 @@ fn main() -> ExitCode {
             classifier_steps,
         } => bench::run(&models.unwrap_or_else(|| root().join(FMU_MODELS)), classifier_steps),
         Task::Campaign(args) => campaign::main(args, &root()),
+        Task::WorkingDay(args) => campaign::day_main(args, &root()),
         Task::PlantData { out } => plant_data::main(
             &out.unwrap_or_else(|| root().join("out/plant-data")),
             std::thread::available_parallelism().map_or(2, |n| n.get()),

@@ -213,7 +213,7 @@ pub fn main(out: &Path, threads: usize) -> Result<(), String> {
         run(&Setup {
             plant: fdi_campaign::plant_parameters(&c.route, c.seed),
             link: c.link.link,
-            attack: Some(attack_parameters(c)),
+            attack: vec![attack_parameters(c)],
             mitigation: None,
             models: None,
             stop_time: c.route.duration,

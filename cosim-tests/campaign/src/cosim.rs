@@ -114,8 +114,9 @@ impl Link {
 pub struct Setup {
     pub plant: Vec<(&'static str, Value)>,
     pub link: Link,
-    /// AttackSource parameters; None = no AttackSource in the link.
-    pub attack: Option<Vec<(&'static str, Value)>>,
+    /// AttackSource parameters, one set per AttackSource; the link passes through them in
+    /// turn (episodes at different times: a working day). Empty = no AttackSource.
+    pub attack: Vec<Vec<(&'static str, Value)>>,
     /// FdiMitigation parameters; None = no mitigation in the link.
     pub mitigation: Option<Vec<(&'static str, Value)>>,
     /// The folder of the learned models (`selection.json` and its ONNX files) FdiMitigation
@@ -138,7 +139,7 @@ impl Setup {
                 to: 1,
                 axis: 0,
             },
-            attack: None,
+            attack: Vec::new(),
             mitigation: None,
             models: None,
             stop_time,
@@ -208,7 +209,7 @@ struct MitigationVrs {
 /// The three models of one run, coupled: one [`Loop::step`] per communication point.
 struct Loop {
     plant: Named<RobotFormation>,
-    attack: Option<Named<AttackSource>>,
+    attack: Vec<Named<AttackSource>>,
     mitigation: Option<(Named<FdiMitigation>, MitigationVrs)>,
     /// AttackSource's `y`, `y_attacked`, `a`.
     attack_vrs: (u32, u32, u32),
@@ -222,10 +223,11 @@ struct Loop {
 impl Loop {
     fn new(setup: &Setup) -> Result<Self, String> {
         let plant = Named::<RobotFormation>::new(&setup.plant)?;
-        let attack = match &setup.attack {
-            Some(p) => Some(Named::<AttackSource>::new(p)?),
-            None => None,
-        };
+        let attack = setup
+            .attack
+            .iter()
+            .map(|p| Named::<AttackSource>::new(p))
+            .collect::<Result<Vec<_>, _>>()?;
         let mitigation = match (&setup.mitigation, &setup.models) {
             (Some(p), Some(dir)) => Some(Named::initialised(FdiMitigation::with_models(shared_models(dir)), p)?),
             (Some(p), None) => Some(Named::<FdiMitigation>::new(p)?),
@@ -236,7 +238,7 @@ impl Loop {
         if !all_links.contains(&(link.0, link.1)) {
             return Err(format!("{} does not exist", setup.link.name()));
         }
-        let attack_vrs = match &attack {
+        let attack_vrs = match attack.first() {
             Some(m) => (m.vr("y")?, m.vr("y_attacked")?, m.vr("a")?),
             None => (0, 0, 0),
         };
@@ -279,11 +281,15 @@ impl Loop {
         tr.meas.push(meas);
         let y = if self.noise_free { pose[j][axis] } else { meas[j][axis] };
         let (mut y_att, mut a) = (y, 0.0);
-        if let Some(m) = self.attack.as_mut() {
+        for (n, m) in self.attack.iter_mut().enumerate() {
             let (ay, ay_att, aa) = self.attack_vrs;
-            m.model.set_real(ay, y).map_err(|e| e.to_string())?;
+            m.model.set_real(ay, y_att).map_err(|e| e.to_string())?;
             y_att = m.model.get_real(ay_att);
-            a = m.model.get_real(aa);
+            a = if n == 0 {
+                m.model.get_real(aa)
+            } else {
+                a + m.model.get_real(aa)
+            };
         }
         let (mut y_cor, mut alarm, mut status) = (y_att, false, 0);
         if let Some((m, v)) = self.mitigation.as_mut() {
@@ -314,7 +320,7 @@ impl Loop {
         tr.alarm.push(alarm);
         tr.status.push(status);
         self.plant.model.do_step(t, STEP, &NoLog).map_err(|e| e.to_string())?;
-        if let Some(m) = self.attack.as_mut() {
+        for m in &mut self.attack {
             m.model.do_step(t, STEP, &NoLog).map_err(|e| e.to_string())?;
         }
         if let Some((m, _)) = self.mitigation.as_mut() {
@@ -333,7 +339,7 @@ impl Loop {
             }
         }
         copy(&mut self.plant.model, &other.plant.model)?;
-        if let (Some(to), Some(from)) = (self.attack.as_mut(), other.attack.as_ref()) {
+        for (to, from) in self.attack.iter_mut().zip(&other.attack) {
             copy(&mut to.model, &from.model)?;
         }
         if let (Some((to, _)), Some((from, _))) = (self.mitigation.as_mut(), other.mitigation.as_ref()) {

@@ -14,6 +14,7 @@
 #![forbid(unsafe_code)]
 
 pub mod cosim;
+pub mod day;
 pub mod matrix;
 pub mod metrics;
 pub mod report;
@@ -111,7 +112,7 @@ pub fn attacked_setups(case: &Case, options: &Options) -> (Setup, Setup) {
     let base = Setup {
         plant,
         link: case.link.link,
-        attack: Some(attack_parameters(case)),
+        attack: vec![attack_parameters(case)],
         mitigation: Some(with_options(mitigation_parameters(&case.link), options)),
         models: options.models.clone(),
         stop_time: case.route.duration,

@@ -2,7 +2,9 @@
 
 use std::fmt::Write as _;
 
+use crate::day::{DayCase, DayFigures, Episode};
 use crate::matrix::{attacks, Class, LINKS};
+use crate::metrics::AttackFigures;
 use crate::metrics::{NOISE_FREE_MARGIN, ODOMETRY_TARGET};
 use crate::Results;
 
@@ -207,6 +209,156 @@ pub fn summary(r: &Results) -> String {
             link.name,
             over.len(),
         );
+    }
+    s
+}
+
+/// The working day, one row per link, seed and episode.
+pub fn day_episodes_csv(plan: &[Episode], r: &[(DayCase, DayFigures)]) -> String {
+    let mut s = String::from(
+        "link,seed,episode,attack,class,t_start,t_stop,max_mitigated,max_unmitigated,harm,no_harm,detection_delay,time_to_clear,false_alarm_samples,false_alarm_episodes,max_error_outside,degraded_samples\n",
+    );
+    for (c, d) in r {
+        for (i, (e, m)) in plan.iter().zip(&d.episodes).enumerate() {
+            let _ = writeln!(
+                s,
+                "{},{},{i},{},{:?},{},{},{},{},{},{},{},{},{},{},{},{}",
+                c.link.name,
+                c.seed,
+                e.attack.name,
+                e.attack.class,
+                e.t_start,
+                e.t_stop,
+                f(m.max_mitigated),
+                f(m.max_unmitigated),
+                f(m.harm()),
+                m.no_harm(),
+                f(m.detection_delay),
+                f(m.time_to_clear),
+                m.false_alarm_samples,
+                m.false_alarm_episodes,
+                f(m.max_error_outside),
+                m.degraded_samples
+            );
+        }
+    }
+    s
+}
+
+/// The working day without attack, one row per link and seed.
+pub fn day_clean_csv(hours: f64, r: &[(DayCase, DayFigures)]) -> String {
+    let mut s = String::from(
+        "link,seed,hours,max_deviation,max_correction,false_alarm_samples,false_alarm_episodes,longest_episode,degraded_samples,max_deviation_noise_free\n",
+    );
+    for (c, d) in r {
+        let m = &d.clean;
+        let _ = writeln!(
+            s,
+            "{},{},{hours},{},{},{},{},{},{},{}",
+            c.link.name,
+            c.seed,
+            f(m.max_deviation),
+            f(m.max_correction),
+            m.false_alarm_samples,
+            m.false_alarm_episodes,
+            f(m.longest_episode),
+            m.degraded_samples,
+            f(m.max_deviation_noise_free)
+        );
+    }
+    s
+}
+
+/// The working day's summary: without attack and with the day's attacks, per link.
+pub fn day_summary(hours: f64, plan: &[Episode], r: &[(DayCase, DayFigures)]) -> String {
+    let mut s = String::new();
+    let seeds: Vec<String> = r
+        .iter()
+        .filter(|(c, _)| c.link == LINKS[1])
+        .map(|(c, _)| c.seed.to_string())
+        .collect();
+    let _ = writeln!(
+        s,
+        "A working day: the patrol for {hours} h on each link, seeds {}; without attack, and with {} attack episodes (one every {} min, each a different attack of the campaign).\n",
+        seeds.join(", "),
+        plan.len(),
+        crate::day::EPISODE_SPACING / 60.0
+    );
+    s.push_str("Without attack, mitigation in the loop:\n\n| link | seeds | worst max |y_corrected − y| [m] | worst false-alarm episodes per hour | longest episode [s] | worst deviation [m] | degraded samples | worst deviation, noise-free sensor, no mitigation [m] |\n|---|---:|---:|---:|---:|---:|---:|---:|\n");
+    for link in LINKS {
+        let rows: Vec<_> = r
+            .iter()
+            .filter(|(c, _)| c.link == link)
+            .map(|(_, d)| &d.clean)
+            .collect();
+        if rows.is_empty() {
+            continue;
+        }
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} | {} |",
+            link.name,
+            rows.len(),
+            cell(worst(rows.iter().map(|m| m.max_correction)), 3),
+            cell(worst(rows.iter().map(|m| m.false_alarm_episodes as f64 / hours)), 2),
+            cell(worst(rows.iter().map(|m| m.longest_episode)), 2),
+            cell(worst(rows.iter().map(|m| m.max_deviation)), 3),
+            rows.iter().map(|m| m.degraded_samples).sum::<usize>(),
+            cell(worst(rows.iter().map(|m| m.max_deviation_noise_free)), 3),
+        );
+    }
+    s.push_str("\nWith the attacks, each episode judged on its window:\n\n| link | episodes | no harm | worst harm [m] | abrupt: median mitigated / unmitigated | abrupt: worst max dev mitigated / unmitigated [m] | worst time to clear [s] | worst false-alarm episodes per hour outside attacks | worst error outside attacks [m] |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    let mut harmed = Vec::new();
+    for link in LINKS {
+        let days: Vec<_> = r.iter().filter(|(c, _)| c.link == link).collect();
+        if days.is_empty() {
+            continue;
+        }
+        let eps: Vec<(&Episode, &AttackFigures)> =
+            days.iter().flat_map(|(_, d)| plan.iter().zip(&d.episodes)).collect();
+        let abrupt = || eps.iter().filter(|(e, _)| e.attack.class == Class::Abrupt);
+        for (c, d) in &days {
+            for (e, m) in plan.iter().zip(&d.episodes) {
+                if !m.no_harm() {
+                    harmed.push(format!(
+                        "{} seed {}: {} at {} s, {:.3} against {:.3} m",
+                        link.name, c.seed, e.attack.name, e.t_start, m.max_mitigated, m.max_unmitigated
+                    ));
+                }
+            }
+        }
+        let ok = eps.iter().filter(|(_, m)| m.no_harm()).count();
+        let _ = writeln!(
+            s,
+            "| {} | {} | {ok} ({:.1} %) | {} | {} | {} / {} | {} | {} | {} |",
+            link.name,
+            eps.len(),
+            100.0 * ok as f64 / eps.len().max(1) as f64,
+            cell(worst(eps.iter().map(|(_, m)| m.harm())), 3),
+            cell(median(abrupt().map(|(_, m)| ratio(m)).collect()), 2),
+            cell(worst(abrupt().map(|(_, m)| m.max_mitigated)), 3),
+            cell(worst(abrupt().map(|(_, m)| m.max_unmitigated)), 3),
+            cell(
+                worst(eps.iter().map(|(_, m)| m.time_to_clear).filter(|v| !v.is_nan())),
+                2
+            ),
+            cell(
+                worst(
+                    days.iter()
+                        .map(|(_, d)| d.episodes.iter().map(|m| m.false_alarm_episodes).sum::<usize>() as f64 / hours)
+                ),
+                2
+            ),
+            cell(worst(eps.iter().map(|(_, m)| m.max_error_outside)), 3),
+        );
+    }
+    if harmed.is_empty() {
+        s.push_str("\nNo episode does harm.\n");
+    } else {
+        let _ = writeln!(s, "\nEpisodes that do harm ({}):\n", harmed.len());
+        for h in harmed {
+            let _ = writeln!(s, "- {h}");
+        }
     }
     s
 }

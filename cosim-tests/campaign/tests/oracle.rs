@@ -33,7 +33,7 @@ fn chirp_case(options: &Options) -> Setup {
 /// The no-attack run of the chirp case's plant.
 fn chirp_twin(setup: &Setup) -> Trace {
     run(&Setup {
-        attack: None,
+        attack: Vec::new(),
         mitigation: None,
         ..setup.clone()
     })

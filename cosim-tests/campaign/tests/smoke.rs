@@ -2,11 +2,13 @@
 //! seed): the product's requirements, and every figure against the committed reference
 //! figures under the named tolerances of `fdi_campaign::tolerance`.
 //!
-//! Reference: `cargo xtask campaign --smoke --out cosim-tests/campaign/reference`.
+//! Reference: `cargo xtask campaign --smoke --out cosim-tests/campaign/reference`; the
+//! working day's: `cargo xtask working-day --smoke --out cosim-tests/campaign/reference/day`.
 
 use std::collections::HashMap;
 use std::sync::OnceLock;
 
+use fdi_campaign::day::{schedule, working_day, DayCase, DayFigures, Episode, SMOKE_HOURS};
 use fdi_campaign::matrix::{Class, Scope};
 use fdi_campaign::tolerance::{no_worse, FLOOR_M, FLOOR_S, FLOOR_SAMPLES};
 use fdi_campaign::{campaign, report, Options, Results};
@@ -196,4 +198,94 @@ fn the_campaign_is_deterministic() {
     let again = campaign(Scope::Smoke, 1, &Options::default()).expect("runs");
     assert_eq!(report::attacked_csv(results()), report::attacked_csv(&again));
     assert_eq!(report::clean_csv(results()), report::clean_csv(&again));
+}
+
+/// The working day's smoke subset: 0.75 h of patrol on every link, seed 1, without attack
+/// and with two attack episodes.
+/// Reference: `cargo xtask working-day --smoke --out cosim-tests/campaign/reference/day`.
+type Day = (Vec<Episode>, Vec<(DayCase, DayFigures)>);
+
+fn day() -> &'static Day {
+    static R: OnceLock<Day> = OnceLock::new();
+    R.get_or_init(|| {
+        let r = working_day(SMOKE_HOURS, &[1], 2, &Options::default()).expect("the smoke day runs");
+        (schedule(SMOKE_HOURS), r)
+    })
+}
+
+#[test]
+fn a_working_day_does_no_harm_and_its_figures_are_no_worse_than_the_reference() {
+    let (plan, r) = day();
+    assert_eq!(plan.len(), 2);
+    for (c, d) in r {
+        let what = format!("{} seed {}", c.link.name, c.seed);
+        assert!(
+            d.clean.max_correction <= 0.1,
+            "{what}: |y_corrected - y| up to {}",
+            d.clean.max_correction
+        );
+        assert!(
+            d.clean.false_alarm_episodes as f64 <= SMOKE_HOURS * 6.0,
+            "{what}: {} false-alarm episodes",
+            d.clean.false_alarm_episodes
+        );
+        if !c.link.use_aux {
+            assert_eq!(
+                d.clean.max_correction, 0.0,
+                "{what}: signal only, the output is the measurement"
+            );
+        }
+        for (e, m) in plan.iter().zip(&d.episodes) {
+            assert!(
+                m.no_harm(),
+                "{what}: {} at {} s does harm ({} m)",
+                e.attack.name,
+                e.t_start,
+                m.harm()
+            );
+        }
+    }
+    let rel = |name: &str| format!("day/{name}");
+    let mut worse = regressions(
+        &report::day_episodes_csv(plan, r),
+        &reference(&rel("episodes.csv")),
+        &["link", "seed", "episode", "attack"],
+        &[
+            ("max_mitigated", FLOOR_M),
+            ("max_error_outside", FLOOR_M),
+            ("time_to_clear", FLOOR_S),
+            ("false_alarm_samples", FLOOR_SAMPLES),
+        ],
+    );
+    worse.extend(regressions(
+        &report::day_clean_csv(SMOKE_HOURS, r),
+        &reference(&rel("clean.csv")),
+        &["link", "seed"],
+        &[
+            ("max_deviation", FLOOR_M),
+            ("max_correction", FLOOR_M),
+            ("false_alarm_samples", FLOOR_SAMPLES),
+            ("longest_episode", FLOOR_S),
+        ],
+    ));
+    assert!(
+        worse.is_empty(),
+        "{} figures worse than the reference:\n{}",
+        worse.len(),
+        worse.join("\n")
+    );
+}
+
+#[test]
+fn a_working_day_is_deterministic() {
+    let again = working_day(SMOKE_HOURS, &[1], 1, &Options::default()).expect("runs");
+    let (plan, r) = day();
+    assert_eq!(
+        report::day_episodes_csv(plan, r),
+        report::day_episodes_csv(plan, &again)
+    );
+    assert_eq!(
+        report::day_clean_csv(SMOKE_HOURS, r),
+        report::day_clean_csv(SMOKE_HOURS, &again)
+    );
 }
