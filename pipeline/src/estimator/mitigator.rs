@@ -25,6 +25,15 @@ const PROBATION_ALARMS: usize = 5;
 /// Samples just before an alarm that the free run's slope leaves out.
 const TREND_GUARD: usize = 3;
 
+/// The drift residual's long-run variance over its variance. Consecutive drift residuals
+/// share the samples their chains start from, so they are correlated: on white sensor
+/// noise, with the default `drift_window` and AR order, about 0.16 at lag 1 and 0.06 at
+/// lag 2 (the test `drift_residuals_are_correlated_as_the_long_run_factor_says` measures
+/// them). A CUSUM of such residuals divided by their plain spread sums more than its
+/// threshold assumes, and false-alarmed about 20 times as often as on independent ones
+/// (README, "A working day"); the drift test divides by the long-run spread instead.
+pub const DRIFT_LONG_RUN: f64 = 1.44;
+
 /// Committed samples whose mean is the "standing" motion hypothesis of the gate.
 const STANDING_SAMPLES: usize = 3;
 
@@ -547,8 +556,10 @@ impl Mitigator {
         self.drift_active() && self.drift_count >= self.cfg.drift_window as u64
     }
 
+    /// The drift test's normaliser: the long-run spread of the drift residual
+    /// ([`DRIFT_LONG_RUN`]).
     fn drift_sigma(&self) -> f64 {
-        self.drift_var.sqrt().max(self.cfg.gate.sigma_floor)
+        (DRIFT_LONG_RUN * self.drift_var).sqrt().max(self.cfg.gate.sigma_floor)
     }
 
     /// With the rate: the long-horizon dead reckoning of the next sample (NaN when off or
@@ -1487,6 +1498,43 @@ mod tests {
             m.commit(&e, y, 0.0);
         }
         seen
+    }
+
+    #[test]
+    fn drift_residuals_are_correlated_as_the_long_run_factor_says() {
+        // With the rate: a robot at rest measured with white noise (0.02 m), its rate exact.
+        // The drift residuals' variance and lag-1 and lag-2 autocovariances over 100 000
+        // trusted samples give the long-run factor 1 + 2ρ₁ + 2ρ₂ that `DRIFT_LONG_RUN` states.
+        let cfg = MitigatorConfig {
+            ar: ArConfig {
+                use_aux: true,
+                ..MitigatorConfig::default().ar
+            },
+            rate_tolerance: 0.0,
+            ..MitigatorConfig::default()
+        };
+        let mut m = Mitigator::new(cfg).unwrap();
+        let mut noise = fdi_rng::Rng::new(3);
+        let d: Vec<f64> = (0..100_000)
+            .map(|_| m.step(0.02 * noise.normal(), 0.0))
+            .filter(|e| !e.alarm && e.drift.is_finite())
+            .map(|e| e.drift)
+            .collect();
+        assert!(d.len() > 99_000, "{} trusted samples", d.len());
+        let mean = d.iter().sum::<f64>() / d.len() as f64;
+        let cov = |lag: usize| {
+            d.iter()
+                .zip(&d[lag..])
+                .map(|(a, b)| (a - mean) * (b - mean))
+                .sum::<f64>()
+                / (d.len() - lag) as f64
+        };
+        let (rho1, rho2) = (cov(1) / cov(0), cov(2) / cov(0));
+        let factor = 1.0 + 2.0 * (rho1 + rho2);
+        assert!(
+            (factor - DRIFT_LONG_RUN).abs() < 0.05,
+            "ρ₁ = {rho1:.3}, ρ₂ = {rho2:.3}: long-run factor {factor:.3}, DRIFT_LONG_RUN = {DRIFT_LONG_RUN}"
+        );
     }
 
     #[test]
