@@ -91,8 +91,16 @@ fn unbounded_envelope() -> MitigatorConfig {
 const ENVELOPE_BEFORE_STOP: f64 = 1e-9;
 
 /// The last alarm sample [s] with the rate after a 0.02 m/s ramp ends at 10 s: measured
-/// 10.60 s; 20 % of the 0.6 s after the end more fails.
-const RECKONING_CLEARS_BY: f64 = 10.73;
+/// 11.25 s; 20 % of the 1.25 s after the end more fails. (10.60 s while the forecast was
+/// the output and the history until the alarm cleared; the measurement, output and
+/// committed once it is back at the reckoning, keeps the alarm up longer here, and in the
+/// campaign ends alarms sooner: README, "Design decisions".)
+const RECKONING_CLEARS_BY: f64 = 11.5;
+/// Samples after that ramp's end with the output more than 0.05 m off the measurement
+/// (the ramp's offset is 0.14 m): measured 3, the sample that raises the alarm and two
+/// before the measurement is back at the reckoning (10 while the output was the forecast
+/// until the alarm cleared).
+const RECKONING_HOLDS_OFF: usize = 3;
 
 #[test]
 fn chirp_is_removed_and_the_alarm_clears_after_it() {
@@ -495,6 +503,7 @@ fn with_the_rate_an_unseen_drift_that_ends_is_released_by_the_long_reckoning() {
         let mut noise = Noise(SplitMix64(13));
         let mut last_alarm = 0.0;
         let mut late_error: f64 = 0.0;
+        let mut held_off = 0;
         for k in 0..600 {
             let t = k as f64 * TS;
             let y = motion(t) + 0.02 * noise.gaussian();
@@ -502,17 +511,26 @@ fn with_the_rate_an_unseen_drift_that_ends_is_released_by_the_long_reckoning() {
             if e.alarm {
                 last_alarm = t;
             }
+            if t >= 10.0 && (e.output - y).abs() > 0.05 {
+                held_off += 1;
+            }
             if t >= 20.0 {
                 late_error = late_error.max((e.output - y).abs());
             }
         }
-        (last_alarm, late_error)
+        (last_alarm, late_error, held_off)
     };
-    let (cleared, error) = outcome(aux(MitigatorConfig::default().reckon_horizon));
+    let (cleared, error, held_off) = outcome(aux(MitigatorConfig::default().reckon_horizon));
     assert!(cleared < RECKONING_CLEARS_BY, "last alarm sample at {cleared} s");
     assert_eq!(error, 0.0, "after the alarm the measurement passes");
+    // While the alarm clears, the output is the measurement once it is back at the
+    // reckoning: the drift's offset is held off for the samples before that only.
+    assert!(
+        held_off <= RECKONING_HOLDS_OFF,
+        "the output held the offset off for {held_off} samples"
+    );
     // Without it the dead reckoning carries the drift's offset on and the alarm stays.
-    let (held, offset) = outcome(aux(0));
+    let (held, offset, _) = outcome(aux(0));
     assert!(
         held > 29.0 && offset > 0.05,
         "without: last alarm {held} s, offset {offset}"

@@ -944,7 +944,8 @@ impl Mitigator {
     ///   carried along its increments with the jump taken off.
     ///
     /// With the rate: near the dead-reckoned forecast and consistent with itself for
-    /// `clear_samples` samples, and the drift test quiet.
+    /// `clear_samples` samples, and the drift test quiet; or back at the long-horizon
+    /// reckoning for as many, during which the measurement is the output.
     fn evaluate_alarm(&mut self, y: f64, u: f64, prediction: f64, sigma: f64) -> Evaluation {
         let cfg = self.cfg;
         let mut gate = self.gate;
@@ -975,7 +976,11 @@ impl Mitigator {
             let r = self.reckoned_next(u);
             let reckoned =
                 self_consistent && self.agrees_with_reckoning(y, u) && (y - r).abs() < 0.5 * (prediction - r).abs();
-            let e = self.count_towards_clearing(gate, consistent || reckoned, y, prediction, score, prediction);
+            // Meanwhile the measurement passes (and is committed): the forecast carries the
+            // drift's offset on, and holding it for the clearing samples held the robot off
+            // by as much.
+            let output = if reckoned { y } else { prediction };
+            let e = self.count_towards_clearing(gate, consistent || reckoned, y, prediction, score, output);
             return Evaluation {
                 reckon_rewrite: e.trusted && reckoned,
                 ..e
