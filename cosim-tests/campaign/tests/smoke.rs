@@ -10,7 +10,6 @@ use std::sync::OnceLock;
 
 use fdi_campaign::day::{schedule, working_day, DayCase, DayFigures, Episode, SMOKE_HOURS};
 use fdi_campaign::matrix::{Class, Scope};
-use fdi_campaign::metrics::AttackFigures;
 use fdi_campaign::tolerance::{no_worse, FLOOR_M, FLOOR_S, FLOOR_SAMPLES};
 use fdi_campaign::{campaign, report, Options, Results};
 
@@ -132,14 +131,12 @@ fn without_attack_the_output_stays_the_measurement() {
 
 #[test]
 fn with_odometry_abrupt_attacks_stay_within_five_centimetres() {
-    // Attacks of up to 7 s; the minute-long ones dead-reckon for a minute (within 0.1 m).
-    // The subtle ones within 0.15 m, or, where the attack alone takes the robot farther (a
-    // 0.02 m/s ramp before a stop, below what the drift test sees), no harm.
+    // Attacks of up to 7 s; the minute-long ones dead-reckon for a minute (within 0.1 m),
+    // and a 0.02 m/s ramp is below what the drift test sees (it does no harm).
     for (c, m) in results().attacked.iter().filter(|(c, _)| c.link.use_aux) {
         let limit = match (c.attack.class, c.attack.length <= 7.0) {
             (Class::Abrupt, true) => 0.05,
-            (Class::Abrupt, false) => 0.15,
-            (Class::Subtle, _) => 0.15f64.max(m.max_unmitigated + AttackFigures::HARM_MARGIN),
+            _ => 0.15,
         };
         assert!(
             m.max_mitigated <= limit,
