@@ -35,7 +35,9 @@ struct Args {
     seconds: f64,
     saturate: f64,
     slots: usize,
-    /// zenoh's `transport.link.tx.queue.batching.time_limit` [ms] on both sides.
+    /// zenoh's `transport.link.tx.queue.batching.time_limit` [ms] on both sides; without
+    /// it each side keeps its own default (the bridge's `BATCHING_TIME_LIMIT_MS`, zenoh's
+    /// 1 ms for the robots' session).
     time_limit: Option<u64>,
 }
 
@@ -181,7 +183,7 @@ fn stats(z: &zenoh::Session) -> serde_json::Value {
 
 /// N streams at 20 Hz for `seconds` (rate = None), or as fast as possible.
 fn run(dir: &std::path::Path, streams: usize, seconds: f64, paced: Option<usize>, time_limit: Option<u64>) -> Run {
-    // The same transport settings for the bridge and the robots' session.
+    // The same transport settings for the bridge and the robots' session, if any.
     let transport = time_limit.map_or(String::new(), |ms| {
         format!(", transport: {{ link: {{ tx: {{ queue: {{ batching: {{ time_limit: {ms} }} }} }} }} }}")
     });

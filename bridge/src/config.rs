@@ -192,12 +192,26 @@ impl BridgeConfig {
         }
     }
 
-    /// zenoh's configuration, with multicast scouting off unless the file turns it on.
+    /// zenoh's configuration, with multicast scouting off unless the file turns it on, and
+    /// `transport.link.tx.queue.batching.time_limit` [`BATCHING_TIME_LIMIT_MS`] unless the
+    /// file sets it.
     ///
     /// # Errors
     /// What zenoh says of its section.
     pub fn zenoh_config(&self) -> Result<zenoh::Config, String> {
         let mut z = self.zenoh.clone();
+        if z.pointer("/transport/link/tx/queue/batching/time_limit").is_none() {
+            let mut at = &mut z;
+            for key in ["transport", "link", "tx", "queue", "batching"] {
+                let obj = at
+                    .as_object_mut()
+                    .ok_or_else(|| format!("zenoh: expected {key}'s parent to be an object"))?;
+                at = obj.entry(key).or_insert_with(|| serde_json::json!({}));
+            }
+            at.as_object_mut()
+                .ok_or("zenoh: expected transport.link.tx.queue.batching to be an object")?
+                .insert("time_limit".into(), BATCHING_TIME_LIMIT_MS.into());
+        }
         let multicast = z
             .pointer("/scouting/multicast/enabled")
             .cloned()
@@ -213,6 +227,13 @@ impl BridgeConfig {
         zenoh::Config::from_json5(&z.to_string()).map_err(|e| format!("zenoh: {e}"))
     }
 }
+
+/// The bridge's default for zenoh's `transport.link.tx.queue.batching.time_limit` [ms]:
+/// how long a batch that is still being written may be held back under load (zenoh's own
+/// default is 1). Held back, a correction waits up to that long on top of its filter step;
+/// the benchmark's tail at 100–1000 streams was 0.4–1 ms lower at 0, with the same
+/// saturation point (README, "The zenoh field bridge", benchmark).
+pub const BATCHING_TIME_LIMIT_MS: u64 = 0;
 
 /// A subscribed key expression and the position of the chunk that names the stream.
 #[derive(Clone, Debug)]
@@ -290,6 +311,21 @@ mod tests {
         assert_eq!(c.keys.corrected, "robot/{id}/pose/corrected");
         let z = c.zenoh_config().unwrap();
         assert_eq!(z.get_json("scouting/multicast/enabled").unwrap(), "false");
+        let limit = "transport/link/tx/queue/batching/time_limit";
+        assert_eq!(z.get_json(limit).unwrap(), BATCHING_TIME_LIMIT_MS.to_string());
+        // A file that sets the limit keeps it, and its other transport settings.
+        std::fs::write(
+            &path,
+            "{ zenoh: { transport: { link: { tx: { lease: 5000, queue: { batching: { time_limit: 3 } } } } } } }",
+        )
+        .unwrap();
+        let z = BridgeConfig::read(&path).unwrap().zenoh_config().unwrap();
+        assert_eq!(z.get_json(limit).unwrap(), "3");
+        assert_eq!(z.get_json("transport/link/tx/lease").unwrap(), "5000");
+        std::fs::write(&path, "{ zenoh: { transport: { link: { tx: { lease: 5000 } } } } }").unwrap();
+        let z = BridgeConfig::read(&path).unwrap().zenoh_config().unwrap();
+        assert_eq!(z.get_json(limit).unwrap(), "0");
+        assert_eq!(z.get_json("transport/link/tx/lease").unwrap(), "5000");
         std::fs::write(&path, "{ filter: { sample_perod: 1 } }").unwrap();
         assert!(BridgeConfig::read(&path).unwrap_err().contains("sample_perod"));
         std::fs::write(&path, "{ keys: { measured: \"robot/**\" } }").unwrap();

@@ -38,7 +38,7 @@ use fmi_export::{
 };
 use serde::{Deserialize, Serialize};
 
-pub use fdi_models::filter::{DEFAULT_MAX_MITIGATION, DEFAULT_RECKON_HORIZON};
+pub use fdi_models::filter::{DEFAULT_MAX_MITIGATION, DEFAULT_RECKON_HORIZON, DEFAULT_RECKON_TEST_HORIZON};
 
 pub mod vr {
     pub const SAMPLE_PERIOD: u32 = 1;
@@ -66,6 +66,7 @@ pub mod vr {
     pub const RECKON_HORIZON: u32 = 25;
     pub const CLASSIFIER_STEPS: u32 = 26;
     pub const RATE_TOLERANCE: u32 = 27;
+    pub const RECKON_TEST_HORIZON: u32 = 28;
     pub const Y_MEASURED: u32 = 20;
     pub const AUX_RATE: u32 = 21;
     pub const Y_CORRECTED: u32 = 30;
@@ -245,6 +246,7 @@ impl FmuModel for FdiMitigation {
             Variable::real_parameter("max_dead_reckoning", vr::MAX_DEAD_RECKONING, 0.0, "s", "With use_aux_rate: longest an alarm may last (the forecast is dead reckoning from aux_rate, whose error grows only with the rate's own error); 0 = unbounded (default)").real_range(Some(0.0), None),
             Variable::real_parameter("reckon_horizon", vr::RECKON_HORIZON, DEFAULT_RECKON_HORIZON, "s", "With use_aux_rate: time constant of the long-horizon dead reckoning (aux_rate integrated, pulled towards trusted measurements with this time constant); a measurement back in agreement with it ends an alarm, e.g. one raised by the end of a drift that came in too slowly to be seen. 0 = off").real_range(Some(0.0), None),
             Variable::real_parameter("rate_tolerance", vr::RATE_TOLERANCE, d.rate_tolerance, "1", "With use_aux_rate: the relative gain error of aux_rate (its motion against y_measured's, fitted on trusted samples) above which the rate is taken as miscalibrated: a warning is logged and the rest of the run is mitigated signal only. 0 = never").real_range(Some(0.0), None),
+            Variable::real_parameter("reckon_test_horizon", vr::RECKON_TEST_HORIZON, DEFAULT_RECKON_TEST_HORIZON, "s", "With use_aux_rate: time constant of the reckoning test's dead reckoning (aux_rate integrated, pulled towards trusted measurements with this time constant); the measurement against it, less what a gain error of aux_rate not yet excluded by the rate's check could explain over the motion it integrated, feeds a CUSUM that raises the alarm on a drift too slow for the drift test (above all on a robot at rest) and holds it while the drift lasts. 0 = off").real_range(Some(0.0), None),
             Variable::integer_parameter("degraded_policy", vr::DEGRADED_POLICY, 0, "What the output does once an alarm outlasted max_mitigation: 0 = pass the measurement through (as without mitigation), 1 = hold the last output").integer_range(Some(0), Some(1)),
             Variable::real_parameter("rate_limit", vr::RATE_LIMIT, d.rate_limit, "", "Signal only: the largest rate (per second) the plant can give the measured quantity; an increment beyond it cannot end an alarm. Default: the robots' speed bound wheel_radius*wheel_speed_max = 2 m/s. 0 = no bound").real_range(Some(0.0), None),
             Variable::real_parameter("accel_limit", vr::ACCEL_LIMIT, d.accel_limit, "", "Signal only: the acceleration (per second squared) the plausibility envelope allows the measured quantity beyond its motion before an alarm; in alarm the output is kept no farther from any value in the envelope than the measurement is (a measurement inside it passes, an attack larger than it is removed). 0 = no envelope (the output is the free run)").real_range(Some(0.0), None),
@@ -281,6 +283,7 @@ impl FmuModel for FdiMitigation {
             vr::MAX_MITIGATION => c.max_mitigation,
             vr::MAX_DEAD_RECKONING => c.max_dead_reckoning,
             vr::RECKON_HORIZON => c.reckon_horizon,
+            vr::RECKON_TEST_HORIZON => c.reckon_test_horizon,
             vr::RATE_TOLERANCE => c.rate_tolerance,
             vr::RATE_LIMIT => c.rate_limit,
             vr::ACCEL_LIMIT => c.accel_limit,
@@ -322,11 +325,20 @@ impl FmuModel for FdiMitigation {
                 }
                 c.rate_tolerance = x
             }
-            vr::RECKON_HORIZON => {
+            vr::RECKON_HORIZON | vr::RECKON_TEST_HORIZON => {
+                let name = if r == vr::RECKON_HORIZON {
+                    "reckon_horizon"
+                } else {
+                    "reckon_test_horizon"
+                };
                 if !(x.is_finite() && x >= 0.0) {
-                    return Err(ModelError::invalid("reckon_horizon", x, "must be finite and >= 0"));
+                    return Err(ModelError::invalid(name, x, "must be finite and >= 0"));
                 }
-                c.reckon_horizon = x
+                if r == vr::RECKON_HORIZON {
+                    c.reckon_horizon = x
+                } else {
+                    c.reckon_test_horizon = x
+                }
             }
             vr::ACCEL_LIMIT => {
                 if !(x.is_finite() && x >= 0.0) {
@@ -496,7 +508,8 @@ impl FmuModel for FdiMitigation {
         Ok(())
     }
 
-    const STATE_VERSION: u32 = 1;
+    /// 2: the mitigator's state carries the reckoning test's.
+    const STATE_VERSION: u32 = 2;
     type Dynamic = Dynamic;
 
     fn dynamic(&self) -> Option<Dynamic> {

@@ -585,3 +585,78 @@ fn with_the_rate_a_miscalibrated_rate_hands_the_run_over_to_signal_only() {
     let (worst, _, handed) = run(0.95, 0.0);
     assert!(handed.is_none() && worst > 1.0, "without the check: {worst}");
 }
+
+/// With the rate, a 0.02 m/s ramp from 20 s on a robot standing still (the rate reads 0),
+/// under 0.02 m of noise: the reckoning test raises the alarm this many seconds into the
+/// ramp (measured 2.50 s, at 0.05 m of ramp) …
+const RECKONING_TEST_FLAGS_AFTER: f64 = 2.6;
+/// … after which the output stays this close to the truth [m] (measured 0.0037 m) while
+/// the ramp goes on; with the test off (`reckon_test_horizon` = 0) nothing flags the ramp
+/// in the minute of the run.
+const RECKONING_TEST_HOLDS_WITHIN: f64 = 0.01;
+
+fn with_rate(reckon_test_horizon: usize) -> MitigatorConfig {
+    MitigatorConfig {
+        ar: ArConfig {
+            use_aux: true,
+            rate_gain: TS,
+            ..MitigatorConfig::default().ar
+        },
+        reckon_test_horizon,
+        ..MitigatorConfig::default()
+    }
+}
+
+#[test]
+fn with_the_rate_a_slow_ramp_at_rest_is_flagged_by_the_reckoning_test() {
+    let run = |cfg: MitigatorConfig| {
+        let mut m = Mitigator::new(cfg).unwrap();
+        let mut noise = Noise(SplitMix64(17));
+        let (mut first, mut after, mut last) = (None, 0.0f64, false);
+        for k in 0..1600 {
+            let t = k as f64 * TS;
+            let ramp = if t >= 20.0 { 0.02 * (t - 20.0) } else { 0.0 };
+            let e = m.step(40.0 + 0.02 * noise.gaussian() + ramp, 0.0);
+            if e.alarm && first.is_none() {
+                first = Some(t);
+            }
+            if first.is_some() {
+                after = after.max((e.output - 40.0).abs());
+            }
+            last = e.alarm;
+        }
+        (first, after, last)
+    };
+    let (first, after, last) = run(with_rate(MitigatorConfig::default().reckon_test_horizon));
+    let flagged = first.expect("the ramp is flagged") - 20.0;
+    assert!(
+        (0.0..RECKONING_TEST_FLAGS_AFTER).contains(&flagged),
+        "flagged {flagged} s into the ramp"
+    );
+    assert!(
+        after <= RECKONING_TEST_HOLDS_WITHIN && last,
+        "after the flag: largest error {after}, alarm at the end {last}"
+    );
+    let (first, _, _) = run(with_rate(0));
+    assert_eq!(first, None, "without the test the ramp is flagged at {first:?} s");
+}
+
+#[test]
+fn with_the_rate_a_gain_error_within_the_tolerance_raises_no_alarm_in_the_reckoning_test() {
+    // 10 minutes of legs with stops and speed changes, the rate off by 0.4 % either way
+    // (within the default rate_tolerance of 0.5 %: the rate stays in use).
+    let legs = [0.7, 0.0, -0.5, 1.0, 0.0, 0.6];
+    for scale in [0.996, 1.004] {
+        let mut m = Mitigator::new(with_rate(MitigatorConfig::default().reckon_test_horizon)).unwrap();
+        let mut noise = Noise(SplitMix64(19));
+        let mut x = 0.0;
+        for k in 0..12_000 {
+            let v = legs[(k as f64 * TS / 20.0) as usize % legs.len()];
+            x += v * TS;
+            let y = x + 0.02 * noise.gaussian();
+            let e = m.step(y, scale * v);
+            assert!(!e.alarm && e.output == y, "scale {scale}: alarm at {} s", k as f64 * TS);
+        }
+        assert!(!m.rate_miscalibrated(), "scale {scale} is within the tolerance");
+    }
+}

@@ -132,11 +132,13 @@ fn without_attack_the_output_stays_the_measurement() {
 #[test]
 fn with_odometry_abrupt_attacks_stay_within_five_centimetres() {
     // Attacks of up to 7 s; the minute-long ones dead-reckon for a minute (within 0.1 m),
-    // and a 0.02 m/s ramp is below what the drift test sees (it does no harm).
+    // and a 0.02 m/s ramp while the robot moves, before the rate's check knows the rate's
+    // gain, is below what the drift and reckoning tests see (it does no harm; 0.120 m in
+    // this subset, as unmitigated).
     for (c, m) in results().attacked.iter().filter(|(c, _)| c.link.use_aux) {
         let limit = match (c.attack.class, c.attack.length <= 7.0) {
             (Class::Abrupt, true) => 0.05,
-            _ => 0.15,
+            _ => 0.13,
         };
         assert!(
             m.max_mitigated <= limit,

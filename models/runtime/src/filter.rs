@@ -25,6 +25,9 @@ pub const DEFAULT_MAX_MITIGATION: f64 = 2.0;
 /// Default `reckon_horizon` [s], chosen from the campaign (README, "No harm").
 pub const DEFAULT_RECKON_HORIZON: f64 = 20.0;
 
+/// Default `reckon_test_horizon` [s] (README, "With the rate").
+pub const DEFAULT_RECKON_TEST_HORIZON: f64 = 3.0;
+
 /// The forecaster behind the residual gate.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ForecasterKind {
@@ -121,6 +124,8 @@ pub struct FilterConfig {
     pub reckon_horizon: f64,
     /// Relative gain error of the rate above which it is taken as miscalibrated (0 = never).
     pub rate_tolerance: f64,
+    /// Seconds (0 = off).
+    pub reckon_test_horizon: f64,
     pub degraded_policy: DegradedPolicy,
     /// Per second.
     pub rate_limit: f64,
@@ -160,6 +165,7 @@ impl Default for FilterConfig {
             max_dead_reckoning: 0.0,
             reckon_horizon: DEFAULT_RECKON_HORIZON,
             rate_tolerance: d.rate_tolerance,
+            reckon_test_horizon: DEFAULT_RECKON_TEST_HORIZON,
             degraded_policy: d.degraded_policy,
             rate_limit: d.rate_limit,
             accel_limit: d.accel_limit,
@@ -190,6 +196,7 @@ impl FilterConfig {
             ("max_mitigation", self.max_mitigation),
             ("max_dead_reckoning", self.max_dead_reckoning),
             ("reckon_horizon", self.reckon_horizon),
+            ("reckon_test_horizon", self.reckon_test_horizon),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(format!("Expected {name} >= 0, got {v}"));
@@ -224,6 +231,7 @@ impl FilterConfig {
             accel_limit: self.accel_limit,
             reckon_horizon: self.samples_of(self.reckon_horizon),
             rate_tolerance: self.rate_tolerance,
+            reckon_test_horizon: self.samples_of(self.reckon_test_horizon),
         })
     }
 }

@@ -92,6 +92,9 @@ pub struct GateState {
     pub step: Cusum,
     /// CUSUM of the multi-step (drift) residual; in alarm, of the free-run residual.
     pub drift: Cusum,
+    /// With the rate: CUSUM of the reckoning test's residual.
+    #[serde(default)]
+    pub near: Cusum,
     /// Samples since the alarm was raised.
     pub alarm_len: usize,
     /// Consecutive consistent samples while in alarm.

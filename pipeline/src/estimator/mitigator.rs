@@ -34,6 +34,13 @@ const TREND_GUARD: usize = 3;
 /// (README, "A working day"); the drift test divides by the long-run spread instead.
 pub const DRIFT_LONG_RUN: f64 = 1.44;
 
+/// The reckoning test's CUSUM threshold over the gate's: on white residuals a two-sided
+/// CUSUM with κ = 1 and h = 6 alarms about once in 10⁶ samples (14 h at 20 Hz), with h = 8
+/// some 50 times less often, while a residual that grows by 0.05 σ per sample (a
+/// 0.02 m/s ramp under 0.02 m of noise at 20 Hz) crosses h = 8 about 3 samples later than
+/// h = 6 (README, "With the rate").
+pub const RECKON_TEST_THRESHOLD: f64 = 4.0 / 3.0;
+
 /// Committed samples whose mean is the "standing" motion hypothesis of the gate.
 const STANDING_SAMPLES: usize = 3;
 
@@ -93,6 +100,13 @@ pub struct MitigatorConfig {
     /// as miscalibrated and the run goes on signal only ([`RateCheck`]); 0 = never (the
     /// signal-only twin is then not kept).
     pub rate_tolerance: f64,
+    /// With the rate: the time constant, in samples, of the reckoning test's dead
+    /// reckoning, pulled towards trusted measurements as the long one is. The measurement
+    /// against it, less what a gain error of the rate not yet excluded could explain over
+    /// the motion it integrated ([`RateCheck::gain_bound`]), feeds a third CUSUM
+    /// ([`RECKON_TEST_THRESHOLD`]): it sees a drift too slow for the drift test where the
+    /// rate is known well enough, above all on a robot at rest. 0 = off.
+    pub reckon_test_horizon: usize,
 }
 
 /// Signal only, a jump followed by a measurement that moves as the plant did is either the
@@ -157,6 +171,7 @@ impl Default for MitigatorConfig {
             accel_limit: 0.5,
             reckon_horizon: 400,
             rate_tolerance: super::rate_check::TOLERANCE,
+            reckon_test_horizon: 60,
         }
     }
 }
@@ -364,6 +379,14 @@ pub struct Mitigator {
     /// samples that placed it.
     reckoned: f64,
     reckon_count: u64,
+    /// With the rate, the dead reckoning of the reckoning test (`reckon_test_horizon`;
+    /// NaN before the first sample), the motion it has integrated (weighted as its error from a
+    /// gain error of the rate would be), and the running mean square of its trusted
+    /// residuals with their count.
+    near: f64,
+    near_motion: f64,
+    near_var: f64,
+    near_count: u64,
     /// With the rate: the signal-only mitigator that runs beside this one on the same
     /// samples, the check of the rate against the measurement, and the evaluations of the
     /// latest sample by this one and by the twin (for `commit`).
@@ -418,6 +441,10 @@ impl Mitigator {
             cached: None,
             reckoned: f64::NAN,
             reckon_count: 0,
+            near: f64::NAN,
+            near_motion: 0.0,
+            near_var: 0.0,
+            near_count: 0,
             twin: if cfg.ar.use_aux && cfg.rate_tolerance > 0.0 {
                 Some(Box::new(Mitigator::new(Self::signal_only_config(cfg))?))
             } else {
@@ -560,6 +587,41 @@ impl Mitigator {
     /// ([`DRIFT_LONG_RUN`]).
     fn drift_sigma(&self) -> f64 {
         (DRIFT_LONG_RUN * self.drift_var).sqrt().max(self.cfg.gate.sigma_floor)
+    }
+
+    /// The reckoning test's CUSUM settings: the gate's, its threshold raised by
+    /// [`RECKON_TEST_THRESHOLD`].
+    fn near_gate(&self) -> GateConfig {
+        GateConfig {
+            threshold: RECKON_TEST_THRESHOLD * self.cfg.gate.threshold,
+            ..self.cfg.gate
+        }
+    }
+
+    /// Whether the reckoning test is on (with the rate only).
+    fn near_active(&self) -> bool {
+        self.cfg.ar.use_aux && self.cfg.reckon_test_horizon > 0
+    }
+
+    /// The reckoning test acts once its spread is estimated over a warm-up's worth of
+    /// trusted samples after its own warm-up.
+    fn near_ready(&self) -> bool {
+        self.near_active() && self.near_count >= 2 * self.cfg.warmup.max(1) as u64
+    }
+
+    /// The reckoning test's residual in units of its spread, less what a gain error of the
+    /// rate could explain: the measurement against the short dead reckoning, shrunk towards
+    /// 0 by the largest gain error not excluded ([`RateCheck::gain_bound`]) times the
+    /// motion the reckoning integrated.
+    fn near_excess(&self, y: f64, u: f64) -> f64 {
+        let d = self.cfg.ar.rate_gain * u;
+        let r = y - (self.near + d);
+        let keep = 1.0 - 1.0 / self.cfg.reckon_test_horizon as f64;
+        let motion = keep * (self.near_motion + d.abs());
+        let bound = self.rate_check.gain_bound(self.sigma(), self.cfg.rate_tolerance);
+        let allowance = (bound * motion).min(f64::MAX);
+        let sigma = self.near_var.sqrt().max(self.cfg.gate.sigma_floor);
+        r.signum() * (r.abs() - allowance).max(0.0) / sigma
     }
 
     /// With the rate: the long-horizon dead reckoning of the next sample (NaN when off or
@@ -851,6 +913,11 @@ impl Mitigator {
         let score = (y - prediction) / sigma;
         let drift = self.drift_residual(y, u);
         let drift_fires = !dropout && self.drift_ready() && gate.drift.update(&cfg.gate, drift / self.drift_sigma());
+        let near_fires = !dropout && self.near_ready() && {
+            let excess = self.near_excess(y, u);
+            gate.near.update(&self.near_gate(), excess)
+        };
+        let drift_fires = drift_fires || near_fires;
         // Signal only, the CUSUM is left out: persistent small residuals are what the
         // plant's own maneuvers (a start from rest, a stop, a turn) produce against any
         // forecast, so only a jump raises the alarm.
@@ -879,7 +946,10 @@ impl Mitigator {
         }
         // Raised: the samples the firing CUSUM had been accumulating were attacked too.
         let run = if drift_fires {
-            gate.step.run.max(gate.drift.run)
+            gate.step
+                .run
+                .max(gate.drift.run)
+                .max(if near_fires { gate.near.run } else { 0 })
         } else {
             gate.step.run
         };
@@ -968,6 +1038,18 @@ impl Mitigator {
                 gate.drift.pos = gate.drift.pos.min(2.0 * cfg.gate.threshold);
                 gate.drift.neg = gate.drift.neg.min(2.0 * cfg.gate.threshold);
                 consistent &= gate.drift.largest() < cfg.gate.threshold;
+            }
+            if self.near_ready() {
+                // The reckoning test goes on in alarm (its reckoning runs on the rate alone
+                // meanwhile): a drift it sees blocks clearing. Its sums are capped two
+                // drifts above the threshold, so that they are below it again within three
+                // samples once the measurement is back.
+                let near = self.near_gate();
+                gate.near.update(&near, self.near_excess(y, u));
+                let cap = near.threshold + 2.0 * near.drift;
+                gate.near.pos = gate.near.pos.min(cap);
+                gate.near.neg = gate.near.neg.min(cap);
+                consistent &= gate.near.largest() < near.threshold;
             }
             // Back where the long-horizon reckoning has it: the alarm may have been raised
             // by the end of a drift that came in unseen, which the forecast carries on.
@@ -1287,6 +1369,7 @@ impl Mitigator {
     /// The long-horizon dead reckoning moves by the rate and, on a trusted measurement, by
     /// 1/horizon of its residual.
     fn advance_reckoning(&mut self, e: &Evaluation, y: f64, u: f64) {
+        self.advance_near(e, y, u);
         let next = self.reckoned_next(u);
         if !self.cfg.ar.use_aux || self.cfg.reckon_horizon == 0 {
             return;
@@ -1302,14 +1385,48 @@ impl Mitigator {
         if e.trusted && y.is_finite() {
             let r = y - next;
             self.reckon_count += 1;
-            // A plain mean of the trusted residuals over the warm-up, then exponential (a
-            // drift too slow to be seen moves it only by 1/horizon of its offset per sample).
-            let pull = if self.reckon_count <= self.cfg.warmup as u64 {
-                1.0 / self.reckon_count as f64
-            } else {
-                1.0 / self.cfg.reckon_horizon as f64
-            };
-            self.reckoned += pull * r;
+            // A drift too slow to be seen moves it only by 1/horizon of its offset per sample.
+            self.reckoned += self.pull(self.reckon_count, self.cfg.reckon_horizon) * r;
+        }
+    }
+
+    /// How far a dead reckoning moves towards its `count`-th trusted measurement: a plain
+    /// mean over the warm-up, then 1/`horizon` of the residual.
+    fn pull(&self, count: u64, horizon: usize) -> f64 {
+        if count <= self.cfg.warmup as u64 {
+            1.0 / count as f64
+        } else {
+            1.0 / horizon as f64
+        }
+    }
+
+    /// The reckoning test's dead reckoning moves by the rate and, on a trusted measurement,
+    /// by 1/`reckon_test_horizon` of its residual (a plain mean over the warm-up); the
+    /// motion it integrated decays by as much. The spread of its residuals is their running
+    /// RMS after the warm-up.
+    fn advance_near(&mut self, e: &Evaluation, y: f64, u: f64) {
+        if !self.near_active() {
+            return;
+        }
+        if !self.near.is_finite() {
+            if y.is_finite() {
+                self.near = y;
+            }
+            return;
+        }
+        let d = self.cfg.ar.rate_gain * u;
+        self.near += d;
+        self.near_motion += d.abs();
+        if e.trusted && y.is_finite() && !e.gate.alarm {
+            let r = y - self.near;
+            self.near_count += 1;
+            let pull = self.pull(self.near_count, self.cfg.reckon_test_horizon);
+            self.near += pull * r;
+            self.near_motion *= 1.0 - pull;
+            if self.near_count > self.cfg.warmup as u64 {
+                let alpha = (1.0 / (self.near_count - self.cfg.warmup as u64) as f64).max(1.0 / 200.0);
+                self.near_var += alpha * (r * r - self.near_var);
+            }
         }
     }
 
@@ -1337,6 +1454,12 @@ impl Mitigator {
             probation: self.probation,
             reckoned: self.reckoned,
             reckon_count: self.reckon_count,
+            near: NearState {
+                reckoned: self.near,
+                motion: self.near_motion,
+                var: self.near_var,
+                count: self.near_count,
+            },
             forecaster: self.learned.as_ref().map(|f| f.export_state()),
             twin: self.twin.as_ref().map(|t| Box::new(t.export_state())),
             rate_check: self.rate_check,
@@ -1360,12 +1483,19 @@ impl Mitigator {
                 g.step.neg,
                 g.drift.pos,
                 g.drift.neg,
+                g.near.pos,
+                g.near.neg,
                 g.anchor,
+                s.near.motion,
+                s.near.var,
             ]
             .iter()
             .all(|x| x.is_finite())
             && [s.drift_var, s.resid_var, s.slope_memory].iter().all(|x| x.is_finite())
             && !s.reckoned.is_infinite()
+            && !s.near.reckoned.is_infinite()
+            && s.near.motion >= 0.0
+            && s.near.var >= 0.0
             && s.rate_check.is_finite();
         let counters = [
             g.free_len,
@@ -1373,6 +1503,7 @@ impl Mitigator {
             g.clear_count,
             g.step.run,
             g.drift.run,
+            g.near.run,
             g.anchor_lead,
             s.probation,
         ];
@@ -1431,6 +1562,10 @@ impl Mitigator {
         self.probation = s.probation;
         self.reckoned = s.reckoned;
         self.reckon_count = s.reckon_count;
+        self.near = s.near.reckoned;
+        self.near_motion = s.near.motion;
+        self.near_var = s.near.var;
+        self.near_count = s.near.count;
         self.rate_check = if s.twin.is_some() {
             s.rate_check
         } else {
@@ -1468,6 +1603,10 @@ pub struct MitigatorState {
     /// that placed it.
     pub reckoned: f64,
     pub reckon_count: u64,
+    /// With the rate: the reckoning test's state (a state saved before it was kept starts
+    /// the test afresh).
+    #[serde(default)]
+    pub near: NearState,
     pub forecaster: Option<Vec<f64>>,
     /// With the rate: the signal-only twin's state and the rate's check (absent in a state
     /// saved before they were kept).
@@ -1475,6 +1614,27 @@ pub struct MitigatorState {
     pub twin: Option<Box<MitigatorState>>,
     #[serde(default)]
     pub rate_check: RateCheck,
+}
+
+/// The reckoning test's dead reckoning (NaN before the first sample), the motion it
+/// integrated, the mean square of its trusted residuals and their count.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct NearState {
+    pub reckoned: f64,
+    pub motion: f64,
+    pub var: f64,
+    pub count: u64,
+}
+
+impl Default for NearState {
+    fn default() -> Self {
+        NearState {
+            reckoned: f64::NAN,
+            motion: 0.0,
+            var: 0.0,
+            count: 0,
+        }
+    }
 }
 
 #[cfg(test)]

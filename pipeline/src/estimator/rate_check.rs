@@ -69,6 +69,17 @@ impl RateCheck {
         }
     }
 
+    /// The largest relative gain error of the rate the check has not excluded: the fit's
+    /// distance from 1 plus [`SE_FACTOR`] standard errors, at least `tolerance` (1 before
+    /// any motion).
+    pub fn gain_bound(&self, sigma: f64, tolerance: f64) -> f64 {
+        if self.sxx <= 0.0 {
+            return 1.0;
+        }
+        let se = std::f64::consts::SQRT_2 * sigma / self.sxx.sqrt();
+        ((self.gain() - 1.0).abs() + SE_FACTOR * se).clamp(tolerance, 1.0)
+    }
+
     pub fn is_finite(&self) -> bool {
         self.sxx.is_finite() && self.sxy.is_finite() && self.sxx >= 0.0
     }
