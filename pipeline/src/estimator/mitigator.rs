@@ -34,11 +34,11 @@ const TREND_GUARD: usize = 3;
 /// (README, "A working day"); the drift test divides by the long-run spread instead.
 pub const DRIFT_LONG_RUN: f64 = 1.44;
 
-/// The reckoning test's CUSUM threshold over the gate's: on white residuals a two-sided
-/// CUSUM with κ = 1 and h = 6 alarms about once in 10⁶ samples (14 h at 20 Hz), with h = 8
-/// some 50 times less often, while a residual that grows by 0.05 σ per sample (a
-/// 0.02 m/s ramp under 0.02 m of noise at 20 Hz) crosses h = 8 about 3 samples later than
-/// h = 6 (README, "With the rate").
+/// The reckoning test's CUSUM threshold over the gate's: by Siegmund's approximation of a
+/// CUSUM's run length on white residuals, h = 8 instead of 6 at κ = 1 makes false alarms
+/// about e⁴ ≈ 55 times rarer, while a growing residual (a slow ramp's) crosses it a few
+/// samples later. With h = 6 the test false-alarmed over the working day with odometry
+/// (README, "With the rate").
 pub const RECKON_TEST_THRESHOLD: f64 = 4.0 / 3.0;
 
 /// Committed samples whose mean is the "standing" motion hypothesis of the gate.
