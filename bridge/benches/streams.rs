@@ -1,5 +1,5 @@
 //! The bridge under load (issue 10, item 6): `cargo bench -p fdi-bridge --bench streams`
-//! [`-- --streams 100,500,1000 --seconds 10 --saturate 5 --slots 10`].
+//! [`-- --streams 100,500,1000 --seconds 10 --saturate 5 --slots 10 --time-limit MS --echo`].
 //!
 //! Starts `fdi-bridge` (the release binary) on a loopback port, publishes N sequenced
 //! streams at 20 Hz from one zenoh session (spread over `--slots` instants of each period,
@@ -13,6 +13,15 @@
 //! a few seconds, over 1000 streams, and reports what came back per second.
 //!
 //! Everything runs on the one machine: the load generator shares the cores with the bridge.
+//! The load generator's own CPU time per sample is printed beside the bridge's.
+//!
+//! `--echo` puts a zenoh echo node in the bridge's place, with the same load: a process of
+//! its own (this harness started again) with the bridge's zenoh settings and its threads
+//! (the subscriber's callback hands each sample to one worker per core, each stream to
+//! one of them), which puts every measurement back unchanged on its stream's corrected
+//! key (its input and output keys declared at its first sample, as the bridge does): the
+//! bridge without its filter, its counters and the rest of its per-stream state. What the
+//! bridge's latency has above the echo's is the share of the bridge's own work.
 
 use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
@@ -39,6 +48,8 @@ struct Args {
     /// it each side keeps its own default (the bridge's `BATCHING_TIME_LIMIT_MS`, zenoh's
     /// 1 ms for the robots' session).
     time_limit: Option<u64>,
+    /// The echo node in the bridge's place.
+    echo: bool,
 }
 
 fn args() -> Args {
@@ -48,6 +59,7 @@ fn args() -> Args {
         saturate: 5.0,
         slots: SLOTS,
         time_limit: None,
+        echo: false,
     };
     let argv: Vec<String> = std::env::args().skip(1).collect();
     let mut i = 0;
@@ -64,6 +76,11 @@ fn args() -> Args {
             "--saturate" => a.saturate = value.parse().expect("--saturate S"),
             "--time-limit" => a.time_limit = Some(value.parse().expect("--time-limit MS")),
             "--slots" => a.slots = value.parse().ok().filter(|&n| n > 0).expect("--slots N (N >= 1)"),
+            "--echo" => {
+                a.echo = true;
+                i += 1;
+                continue;
+            }
             _ => {
                 i += 1;
                 continue;
@@ -91,7 +108,7 @@ struct BridgeProcess {
 }
 
 impl BridgeProcess {
-    fn start(dir: &std::path::Path, transport: &str) -> BridgeProcess {
+    fn start(dir: &std::path::Path, transport: &str, echo: bool) -> BridgeProcess {
         let port = std::net::TcpListener::bind("127.0.0.1:0")
             .unwrap()
             .local_addr()
@@ -109,12 +126,16 @@ impl BridgeProcess {
             ),
         )
         .unwrap();
-        let mut child = Command::new(bridge_binary())
-            .arg("-c")
-            .arg(&config)
-            .stdout(Stdio::piped())
-            .spawn()
-            .unwrap();
+        let mut command = if echo {
+            let mut c = Command::new(std::env::current_exe().unwrap());
+            c.arg(ECHO_NODE).arg(&endpoint).arg(transport);
+            c
+        } else {
+            let mut c = Command::new(bridge_binary());
+            c.arg("-c").arg(&config);
+            c
+        };
+        let mut child = command.stdout(Stdio::piped()).spawn().unwrap();
         let mut line = String::new();
         std::io::BufRead::read_line(&mut std::io::BufReader::new(child.stdout.take().unwrap()), &mut line).unwrap();
         assert!(line.contains("ready"), "the bridge did not start: {line}");
@@ -123,10 +144,76 @@ impl BridgeProcess {
 
     /// User + system CPU seconds of the bridge process so far.
     fn cpu_seconds(&self) -> f64 {
-        let stat = std::fs::read_to_string(format!("/proc/{}/stat", self.child.id())).unwrap();
-        let fields: Vec<&str> = stat.rsplit(')').next().unwrap().split_whitespace().collect();
-        let ticks: f64 = fields[11].parse::<f64>().unwrap() + fields[12].parse::<f64>().unwrap();
-        ticks / 100.0
+        cpu_seconds(&self.child.id().to_string())
+    }
+}
+
+/// User + system CPU seconds of process `pid` (or `self`) so far.
+fn cpu_seconds(pid: &str) -> f64 {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap();
+    let fields: Vec<&str> = stat.rsplit(')').next().unwrap().split_whitespace().collect();
+    let ticks: f64 = fields[11].parse::<f64>().unwrap() + fields[12].parse::<f64>().unwrap();
+    ticks / 100.0
+}
+
+/// The argument that makes this harness the echo node (`ECHO_NODE endpoint transport`).
+const ECHO_NODE: &str = "--serve-echo";
+
+/// The echo node: a zenoh peer listening on `endpoint` with the bridge's zenoh settings
+/// (`transport`, else its batching time limit), which puts each measurement's payload
+/// back on its stream's corrected key, from a worker thread, on a publisher declared at
+/// the stream's first sample, until it is killed.
+fn serve_echo(endpoint: &str, transport: &str) {
+    let transport = if transport.is_empty() {
+        let ms = fdi_bridge::config::BATCHING_TIME_LIMIT_MS;
+        format!(", transport: {{ link: {{ tx: {{ queue: {{ batching: {{ time_limit: {ms} }} }} }} }} }}")
+    } else {
+        transport.to_string()
+    };
+    let c = format!(
+        r#"{{ mode: "peer", listen: {{ endpoints: ["{endpoint}"] }}, scouting: {{ multicast: {{ enabled: false }} }}{transport} }}"#
+    );
+    let z = zenoh::open(zenoh::Config::from_json5(&c).unwrap()).wait().unwrap();
+    // As the bridge does: one worker thread per core, each stream on one of them.
+    let workers = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let senders: Vec<_> = (0..workers)
+        .map(|_| {
+            let (tx, rx) = std::sync::mpsc::channel::<(String, zenoh::bytes::ZBytes)>();
+            let zw = z.clone();
+            std::thread::spawn(move || {
+                // Per stream its publisher and, as the bridge keeps them, its declared
+                // input key (zenoh keeps routes for declared keys only).
+                let mut publishers = std::collections::HashMap::new();
+                while let Ok((id, payload)) = rx.recv() {
+                    let (publisher, _measured) = publishers.entry(id).or_insert_with_key(|id| {
+                        let measured = zw.declare_keyexpr(format!("robot/{id}/pose/measured")).wait().unwrap();
+                        let ke = zw.declare_keyexpr(format!("robot/{id}/pose/corrected")).wait().unwrap();
+                        (zw.declare_publisher(ke).wait().unwrap(), measured)
+                    });
+                    publisher.put(payload).wait().unwrap();
+                }
+            });
+            tx
+        })
+        .collect();
+    let assigned = Mutex::new(std::collections::HashMap::<String, usize>::new());
+    let _sub = z
+        .declare_subscriber("robot/*/pose/measured")
+        .callback(move |s| {
+            let Some(id) = s.key_expr().as_str().split('/').nth(1) else {
+                return;
+            };
+            let mut a = assigned.lock().unwrap();
+            let next = a.len() % workers;
+            let w = *a.entry(id.to_string()).or_insert(next);
+            drop(a);
+            let _ = senders[w].send((id.to_string(), s.payload().clone()));
+        })
+        .wait()
+        .unwrap();
+    println!("ready");
+    loop {
+        std::thread::sleep(Duration::from_secs(3600));
     }
 }
 
@@ -158,7 +245,10 @@ struct Run {
     seconds: f64,
     latencies_ms: Vec<f64>,
     cpu: f64,
-    stats: serde_json::Value,
+    /// The load generator's (this process's) CPU seconds over the same time.
+    generator_cpu: f64,
+    /// The bridge's counters; none from the echo node.
+    stats: Option<serde_json::Value>,
 }
 
 fn stats(z: &zenoh::Session) -> serde_json::Value {
@@ -182,12 +272,19 @@ fn stats(z: &zenoh::Session) -> serde_json::Value {
 }
 
 /// N streams at 20 Hz for `seconds` (rate = None), or as fast as possible.
-fn run(dir: &std::path::Path, streams: usize, seconds: f64, paced: Option<usize>, time_limit: Option<u64>) -> Run {
+fn run(
+    dir: &std::path::Path,
+    streams: usize,
+    seconds: f64,
+    paced: Option<usize>,
+    time_limit: Option<u64>,
+    echo: bool,
+) -> Run {
     // The same transport settings for the bridge and the robots' session, if any.
     let transport = time_limit.map_or(String::new(), |ms| {
         format!(", transport: {{ link: {{ tx: {{ queue: {{ batching: {{ time_limit: {ms} }} }} }} }} }}")
     });
-    let bridge = BridgeProcess::start(dir, &transport);
+    let bridge = BridgeProcess::start(dir, &transport, echo);
     let z = session(&bridge.endpoint, &transport);
     let start = Instant::now();
     let latencies = Arc::new(Mutex::new(Vec::with_capacity(streams * (seconds / TS) as usize + 16)));
@@ -219,6 +316,7 @@ fn run(dir: &std::path::Path, streams: usize, seconds: f64, paced: Option<usize>
         .collect();
     std::thread::sleep(Duration::from_millis(1000));
     let mut cpu0 = bridge.cpu_seconds();
+    let mut generator0 = cpu_seconds("self");
     let warmup = WARMUP_SAMPLES as f64 * TS;
     let seconds = seconds + warmup;
     let mut t0 = Instant::now();
@@ -233,6 +331,7 @@ fn run(dir: &std::path::Path, streams: usize, seconds: f64, paced: Option<usize>
         if !measuring && k == WARMUP_SAMPLES {
             measuring = true;
             cpu0 = bridge.cpu_seconds();
+            generator0 = cpu_seconds("self");
             sent = 0;
             t0 = Instant::now();
         }
@@ -257,7 +356,8 @@ fn run(dir: &std::path::Path, streams: usize, seconds: f64, paced: Option<usize>
         std::thread::sleep(Duration::from_millis(20));
     }
     let cpu = bridge.cpu_seconds() - cpu0;
-    let stats = stats(&z);
+    let generator_cpu = cpu_seconds("self") - generator0;
+    let stats = (!echo).then(|| stats(&z));
     let mut l = latencies.lock().unwrap().clone();
     l.sort_by(f64::total_cmp);
     let received = l.len();
@@ -270,32 +370,43 @@ fn run(dir: &std::path::Path, streams: usize, seconds: f64, paced: Option<usize>
         seconds: elapsed,
         latencies_ms: l,
         cpu,
+        generator_cpu,
         stats,
     }
 }
 
 fn main() {
+    let argv: Vec<String> = std::env::args().collect();
+    if argv.get(1).map(String::as_str) == Some(ECHO_NODE) {
+        return serve_echo(&argv[2], argv.get(3).map_or("", String::as_str));
+    }
     let a = args();
     let dir = std::env::temp_dir().join(format!("fdi-bridge-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    println!("fdi-bridge under load: sequenced f64 streams at 20 Hz, {cores} cores shared with the load generator");
+    let node = if a.echo {
+        "the echo node (no filter)"
+    } else {
+        "fdi-bridge"
+    };
+    println!("{node} under load: sequenced f64 streams at 20 Hz, {cores} cores shared with the load generator");
     println!();
-    println!("| streams | sent/s | corrected back/s | p50 ms | p99 ms | max ms | dropped | missed | bridge CPU % | CPU µs per sample |");
-    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("| streams | sent/s | corrected back/s | p50 ms | p99 ms | max ms | dropped | missed | bridge (or echo) CPU % | CPU µs per sample | load generator CPU µs per sample |");
+    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     let mut runs: Vec<(Run, bool)> = a
         .streams
         .iter()
-        .map(|&n| (run(&dir, n, a.seconds, Some(a.slots), a.time_limit), true))
+        .map(|&n| (run(&dir, n, a.seconds, Some(a.slots), a.time_limit, a.echo), true))
         .collect();
     if a.saturate > 0.0 {
-        runs.push((run(&dir, 1000, a.saturate, None, a.time_limit), false));
+        runs.push((run(&dir, 1000, a.saturate, None, a.time_limit, a.echo), false));
     }
     for (r, paced) in &runs {
-        let t = &r.stats["totals"];
+        let counter = |name: &str| r.stats.as_ref().map_or("–".into(), |s| s["totals"][name].to_string());
         let l = &r.latencies_ms;
+        let per_sample = |cpu: f64| 1e6 * cpu / (r.sent.max(1) as f64);
         println!(
-            "| {}{} | {:.0} | {:.0} | {:.3} | {:.3} | {:.2} | {} | {} | {:.0} | {:.1} |",
+            "| {}{} | {:.0} | {:.0} | {:.3} | {:.3} | {:.2} | {} | {} | {:.0} | {:.1} | {:.1} |",
             r.streams,
             if *paced { "" } else { " (unpaced)" },
             r.sent as f64 / r.seconds,
@@ -303,10 +414,11 @@ fn main() {
             percentile(l, 0.5),
             percentile(l, 0.99),
             l.last().copied().unwrap_or(f64::NAN),
-            t["dropped"],
-            t["missed"],
+            counter("dropped"),
+            counter("missed"),
             100.0 * r.cpu / r.seconds,
-            1e6 * r.cpu / (r.sent.max(1) as f64),
+            per_sample(r.cpu),
+            per_sample(r.generator_cpu),
         );
     }
     let _ = std::fs::remove_dir_all(&dir);
