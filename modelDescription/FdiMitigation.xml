@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table in Rust by `cargo xtask model-description`; do not edit. -->
-<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{1d025281-fc5f-108e-4de9-e032b0ffecb3}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{97072e65-e3eb-c444-03c0-9e3dbeb9c25b}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FdiMitigation" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1"></Unit>
@@ -92,91 +92,94 @@
       <Real start="0.005" unit="1" min="0"/>
     </ScalarVariable>
     <!-- 20 -->
+    <ScalarVariable name="gain_band" valueReference="29" description="With use_aux_rate: the largest relative gain error of aux_rate the alarm's dead reckoning allows for (0 = off, the default; at most 0.5). In alarm the output is kept within a band about the dead reckoning, that error (or what the rate's check has not excluded, if less) times the motion integrated since the alarm began: while the true value lies in the band, the output is no farther from it than y_measured is, so a miscalibrated rate cannot carry the output away. On an exact rate it lets long attacks through, as the band grows with the motion (README, With odometry, a rate with a scale error)" causality="parameter" variability="fixed">
+      <Real start="0" unit="1" min="0" max="0.5"/>
+    </ScalarVariable>
+    <!-- 21 -->
     <ScalarVariable name="reckon_test_horizon" valueReference="28" description="With use_aux_rate: time constant of the reckoning test's dead reckoning (aux_rate integrated, pulled towards trusted measurements with this time constant); the measurement against it, less what a gain error of aux_rate not yet excluded by the rate's check could explain over the motion it integrated, feeds a CUSUM that raises the alarm on a drift too slow for the drift test (above all on a robot at rest) and holds it while the drift lasts. 0 = off" causality="parameter" variability="fixed">
       <Real start="3" unit="s" min="0"/>
     </ScalarVariable>
-    <!-- 21 -->
+    <!-- 22 -->
     <ScalarVariable name="degraded_policy" valueReference="17" description="What the output does once an alarm outlasted max_mitigation: 0 = pass the measurement through (as without mitigation), 1 = hold the last output" causality="parameter" variability="fixed">
       <Integer start="0" min="0" max="1"/>
     </ScalarVariable>
-    <!-- 22 -->
+    <!-- 23 -->
     <ScalarVariable name="rate_limit" valueReference="18" description="Signal only: the largest rate (per second) the plant can give the measured quantity; an increment beyond it cannot end an alarm. Default: the robots' speed bound wheel_radius*wheel_speed_max = 2 m/s. 0 = no bound" causality="parameter" variability="fixed">
       <Real start="2" min="0"/>
     </ScalarVariable>
-    <!-- 23 -->
+    <!-- 24 -->
     <ScalarVariable name="accel_limit" valueReference="24" description="Signal only: the acceleration (per second squared) the plausibility envelope allows the measured quantity beyond its motion before an alarm; in alarm the output is kept no farther from any value in the envelope than the measurement is (a measurement inside it passes, an attack larger than it is removed). 0 = no envelope (the output is the free run)" causality="parameter" variability="fixed">
       <Real start="0.5" min="0"/>
     </ScalarVariable>
-    <!-- 24 -->
+    <!-- 25 -->
     <ScalarVariable name="trend_window" valueReference="19" description="Signal only: trusted samples whose straight-line slope a free run extrapolates" causality="parameter" variability="fixed">
       <Integer start="20" min="2" max="100000"/>
     </ScalarVariable>
-    <!-- 25 -->
+    <!-- 26 -->
     <ScalarVariable name="level_shift" valueReference="22" description="Signal only, a jump after which the measurement moves as before: 0 = accept it after one sample (the end of an undetected ramp is taken at once, so nothing is made worse than without mitigation; a bias passes after its first sample), 1 = remove it until the measurement returns (biases removed; the end of an undetected ramp is held off too, which makes that run worse)" causality="parameter" variability="fixed">
       <Integer start="0" min="0" max="1"/>
     </ScalarVariable>
-    <!-- 26 -->
+    <!-- 27 -->
     <ScalarVariable name="warmup" valueReference="12" description="Samples before the detector may act" causality="parameter" variability="fixed">
       <Integer start="20" min="0" max="100000"/>
     </ScalarVariable>
-    <!-- 27 -->
+    <!-- 28 -->
     <ScalarVariable name="classifier_steps" valueReference="26" description="Learned forecasters: samples each Stage I classification is spread over (its classifier run in as many parts of about equal arithmetic, one per sample from the one that completes the image); the level found applies from the sample after the last part. 1 = at once, as offline" causality="parameter" variability="fixed">
       <Integer start="3" min="1" max="6"/>
     </ScalarVariable>
-    <!-- 28 -->
+    <!-- 29 -->
     <ScalarVariable name="y_measured" valueReference="20" description="The measurement as received, possibly compromised; NaN or Inf is treated as an untrusted sample" causality="input" variability="discrete">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- 29 -->
+    <!-- 30 -->
     <ScalarVariable name="aux_rate" valueReference="21" description="Rate of the measured quantity from an independent source (per second), used when use_aux_rate" causality="input" variability="discrete">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- 30 -->
+    <!-- 31 -->
     <ScalarVariable name="y_corrected" valueReference="30" description="The corrected measurement: y_measured when trusted, the forecast when not; never NaN" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 31 -->
+    <!-- 32 -->
     <ScalarVariable name="attack_estimate" valueReference="31" description="The injected signal removed, y_measured - y_corrected (0 when trusted or for a non-finite input)" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 32 -->
+    <!-- 33 -->
     <ScalarVariable name="alarm" valueReference="32" description="True while the measurement is not trusted" causality="output" variability="discrete" initial="calculated">
       <Boolean/>
     </ScalarVariable>
-    <!-- 33 -->
+    <!-- 34 -->
     <ScalarVariable name="complexity_level" valueReference="33" description="Stage I complexity level 1..3 (learned_stack); 0 = not classified yet or least_squares" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- 34 -->
+    <!-- 35 -->
     <ScalarVariable name="confidence" valueReference="34" description="Top normalised confidence score of the Stage I classifier; 0 when not classified" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 35 -->
+    <!-- 36 -->
     <ScalarVariable name="selected_model" valueReference="35" description="Forecaster in use: 1 = least-squares AR(p)/ARX; learned_stack: 0 = mean of the fallback models (eq 3.13), 2 = GRU, 3 = LSTM, 4 = CNN-LSTM, 5 = ResNet-50-LSTM, 6 = Xception-LSTM, 7 = AR(p) fitted on the window, 8 = persistence, 9 = the straight line of the newest samples (in the sets that carry it)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- 36 -->
+    <!-- 37 -->
     <ScalarVariable name="residual_score" valueReference="36" description="Normalised residual (y_measured - forecast) / sigma of the current sample" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 37 -->
+    <!-- 38 -->
     <ScalarVariable name="status" valueReference="37" description="0 = trusted (the measurement passes), 1 = mitigating (alarm: the output is the correction), 2 = degraded (the alarm outlasted max_mitigation: the output follows degraded_policy), 3 = warming up" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="30" dependencies="28 29"/>
-      <Unknown index="31" dependencies="28 29"/>
-      <Unknown index="32" dependencies="28 29"/>
-      <Unknown index="33" dependencies=""/>
+      <Unknown index="31" dependencies="29 30"/>
+      <Unknown index="32" dependencies="29 30"/>
+      <Unknown index="33" dependencies="29 30"/>
       <Unknown index="34" dependencies=""/>
       <Unknown index="35" dependencies=""/>
-      <Unknown index="36" dependencies="28 29"/>
-      <Unknown index="37" dependencies="28 29"/>
+      <Unknown index="36" dependencies=""/>
+      <Unknown index="37" dependencies="29 30"/>
+      <Unknown index="38" dependencies="29 30"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="30"/>
       <Unknown index="31"/>
       <Unknown index="32"/>
       <Unknown index="33"/>
@@ -184,6 +187,7 @@
       <Unknown index="35"/>
       <Unknown index="36"/>
       <Unknown index="37"/>
+      <Unknown index="38"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -67,6 +67,7 @@ pub mod vr {
     pub const CLASSIFIER_STEPS: u32 = 26;
     pub const RATE_TOLERANCE: u32 = 27;
     pub const RECKON_TEST_HORIZON: u32 = 28;
+    pub const GAIN_BAND: u32 = 29;
     pub const Y_MEASURED: u32 = 20;
     pub const AUX_RATE: u32 = 21;
     pub const Y_CORRECTED: u32 = 30;
@@ -246,6 +247,7 @@ impl FmuModel for FdiMitigation {
             Variable::real_parameter("max_dead_reckoning", vr::MAX_DEAD_RECKONING, 0.0, "s", "With use_aux_rate: longest an alarm may last (the forecast is dead reckoning from aux_rate, whose error grows only with the rate's own error); 0 = unbounded (default)").real_range(Some(0.0), None),
             Variable::real_parameter("reckon_horizon", vr::RECKON_HORIZON, DEFAULT_RECKON_HORIZON, "s", "With use_aux_rate: time constant of the long-horizon dead reckoning (aux_rate integrated, pulled towards trusted measurements with this time constant); a measurement back in agreement with it ends an alarm, e.g. one raised by the end of a drift that came in too slowly to be seen. 0 = off").real_range(Some(0.0), None),
             Variable::real_parameter("rate_tolerance", vr::RATE_TOLERANCE, d.rate_tolerance, "1", "With use_aux_rate: the relative gain error of aux_rate (its motion against y_measured's, fitted on trusted samples) above which the rate is taken as miscalibrated: a warning is logged and the rest of the run is mitigated signal only. 0 = never").real_range(Some(0.0), None),
+            Variable::real_parameter("gain_band", vr::GAIN_BAND, d.gain_band, "1", "With use_aux_rate: the largest relative gain error of aux_rate the alarm's dead reckoning allows for (0 = off, the default; at most 0.5). In alarm the output is kept within a band about the dead reckoning, that error (or what the rate's check has not excluded, if less) times the motion integrated since the alarm began: while the true value lies in the band, the output is no farther from it than y_measured is, so a miscalibrated rate cannot carry the output away. On an exact rate it lets long attacks through, as the band grows with the motion (README, With odometry, a rate with a scale error)").real_range(Some(0.0), Some(0.5)),
             Variable::real_parameter("reckon_test_horizon", vr::RECKON_TEST_HORIZON, DEFAULT_RECKON_TEST_HORIZON, "s", "With use_aux_rate: time constant of the reckoning test's dead reckoning (aux_rate integrated, pulled towards trusted measurements with this time constant); the measurement against it, less what a gain error of aux_rate not yet excluded by the rate's check could explain over the motion it integrated, feeds a CUSUM that raises the alarm on a drift too slow for the drift test (above all on a robot at rest) and holds it while the drift lasts. 0 = off").real_range(Some(0.0), None),
             Variable::integer_parameter("degraded_policy", vr::DEGRADED_POLICY, 0, "What the output does once an alarm outlasted max_mitigation: 0 = pass the measurement through (as without mitigation), 1 = hold the last output").integer_range(Some(0), Some(1)),
             Variable::real_parameter("rate_limit", vr::RATE_LIMIT, d.rate_limit, "", "Signal only: the largest rate (per second) the plant can give the measured quantity; an increment beyond it cannot end an alarm. Default: the robots' speed bound wheel_radius*wheel_speed_max = 2 m/s. 0 = no bound").real_range(Some(0.0), None),
@@ -285,6 +287,7 @@ impl FmuModel for FdiMitigation {
             vr::RECKON_HORIZON => c.reckon_horizon,
             vr::RECKON_TEST_HORIZON => c.reckon_test_horizon,
             vr::RATE_TOLERANCE => c.rate_tolerance,
+            vr::GAIN_BAND => c.gain_band,
             vr::RATE_LIMIT => c.rate_limit,
             vr::ACCEL_LIMIT => c.accel_limit,
             vr::CUSUM_DRIFT => c.cusum_drift,
@@ -324,6 +327,12 @@ impl FmuModel for FdiMitigation {
                     return Err(ModelError::invalid("rate_tolerance", x, "must be finite and >= 0"));
                 }
                 c.rate_tolerance = x
+            }
+            vr::GAIN_BAND => {
+                if !(x.is_finite() && (0.0..=0.5).contains(&x)) {
+                    return Err(ModelError::invalid("gain_band", x, "must be in [0, 0.5]"));
+                }
+                c.gain_band = x
             }
             vr::RECKON_HORIZON | vr::RECKON_TEST_HORIZON => {
                 let name = if r == vr::RECKON_HORIZON {
@@ -508,8 +517,9 @@ impl FmuModel for FdiMitigation {
         Ok(())
     }
 
-    /// 2: the mitigator's state carries the reckoning test's.
-    const STATE_VERSION: u32 = 2;
+    /// 3: the gate's state carries the motion since the alarm's anchor (the gain band); 2: the
+    /// mitigator's state carries the reckoning test's.
+    const STATE_VERSION: u32 = 3;
     type Dynamic = Dynamic;
 
     fn dynamic(&self) -> Option<Dynamic> {

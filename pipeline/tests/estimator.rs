@@ -660,3 +660,67 @@ fn with_the_rate_a_gain_error_within_the_tolerance_raises_no_alarm_in_the_reckon
         assert!(!m.rate_miscalibrated(), "scale {scale} is within the tolerance");
     }
 }
+
+/// With the rate 2 % short (`aux_rate` = 0.98 × the true velocity, 0.7 m/s, 0.02 m of
+/// noise) and a 0.3 m bias from 3 s for 60 s, before the rate's check has the evidence to
+/// find the error: without the gain band the alarm's dead reckoning carries the error and
+/// ends more than this far from the truth [m] (measured 0.84 m, where the measurement is
+/// 0.3 m off) …
+const SCALE_ERROR_DEAD_RECKONING_OFF: f64 = 0.8;
+/// … with `gain_band` = 0.02 no output is farther from the truth than the measurement by
+/// more than this [m] (measured 0.000 m: the band holds the truth; 0.23 m off at the end) …
+const GAIN_BAND_EXCESS: f64 = 0.005;
+/// … and over the attack's first 5 s the output stays this close to the truth [m]
+/// (measured 0.073 m: the dead reckoning's own 2 % of 3.4 m; the measurement is 0.3 m off).
+const GAIN_BAND_EARLY_ERROR: f64 = 0.08;
+
+#[test]
+fn with_the_rate_the_gain_band_keeps_a_miscalibrated_dead_reckoning_no_worse_than_the_measurement() {
+    let run = |gain_band: f64| {
+        let cfg = MitigatorConfig {
+            gain_band,
+            ..with_rate(MitigatorConfig::default().reckon_test_horizon)
+        };
+        let mut m = Mitigator::new(cfg).unwrap();
+        let mut noise = Noise(SplitMix64(23));
+        let (mut excess, mut early, mut end) = (0.0f64, 0.0f64, 0.0);
+        for k in 0..1300 {
+            let t = k as f64 * TS;
+            let x = 0.7 * t;
+            let bias = if (3.0..63.0).contains(&t) { 0.3 } else { 0.0 };
+            let y = x + 0.02 * noise.gaussian() + bias;
+            let e = m.step(y, 0.98 * 0.7);
+            excess = excess.max((e.output - x).abs() - (y - x).abs());
+            if (3.1..8.0).contains(&t) {
+                early = early.max((e.output - x).abs());
+            }
+            if (62.0..63.0).contains(&t) {
+                end = (e.output - x).abs();
+            }
+        }
+        (excess, early, end)
+    };
+    let (_, _, end) = run(0.0);
+    assert!(
+        end > SCALE_ERROR_DEAD_RECKONING_OFF,
+        "without the band: {end} m off at the end"
+    );
+    let (excess, early, end) = run(0.02);
+    assert!(
+        excess <= GAIN_BAND_EXCESS,
+        "with the band: {excess} m worse than the measurement"
+    );
+    assert!(
+        early <= GAIN_BAND_EARLY_ERROR,
+        "with the band: {early} m off in the first 5 s"
+    );
+    assert!(
+        MitigatorConfig {
+            gain_band: 0.6,
+            ..MitigatorConfig::default()
+        }
+        .validate()
+        .is_err(),
+        "gain_band beyond 0.5 is refused"
+    );
+}

@@ -126,6 +126,8 @@ pub struct FilterConfig {
     pub rate_tolerance: f64,
     /// Seconds (0 = off).
     pub reckon_test_horizon: f64,
+    /// Relative gain error of the rate the alarm's dead reckoning allows for (0 = off).
+    pub gain_band: f64,
     pub degraded_policy: DegradedPolicy,
     /// Per second.
     pub rate_limit: f64,
@@ -166,6 +168,7 @@ impl Default for FilterConfig {
             reckon_horizon: DEFAULT_RECKON_HORIZON,
             rate_tolerance: d.rate_tolerance,
             reckon_test_horizon: DEFAULT_RECKON_TEST_HORIZON,
+            gain_band: d.gain_band,
             degraded_policy: d.degraded_policy,
             rate_limit: d.rate_limit,
             accel_limit: d.accel_limit,
@@ -232,6 +235,7 @@ impl FilterConfig {
             reckon_horizon: self.samples_of(self.reckon_horizon),
             rate_tolerance: self.rate_tolerance,
             reckon_test_horizon: self.samples_of(self.reckon_test_horizon),
+            gain_band: self.gain_band,
         })
     }
 }

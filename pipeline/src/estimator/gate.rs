@@ -99,8 +99,9 @@ pub struct GateState {
     pub alarm_len: usize,
     /// Consecutive consistent samples while in alarm.
     pub clear_count: usize,
-    /// Signal only: the last value before the alarm, where the plausibility envelope
-    /// starts, and the samples between it and the alarm's first sample (leaked ones).
+    /// The last value before the alarm, where the plausibility envelope (signal only) and
+    /// the gain band (with the rate) start, and the samples between it and the alarm's
+    /// first sample (leaked ones).
     pub anchor: f64,
     pub anchor_lead: usize,
     /// Signal only, in alarm: the side of the free run the last measurement lay on (+1,
@@ -112,6 +113,10 @@ pub struct GateState {
     pub sided: usize,
     #[serde(default)]
     pub crossings: usize,
+    /// With the rate, in alarm: the rate integrated (times its gain) over the samples
+    /// since the anchor, the motion whose scale the gain band widens with.
+    #[serde(default)]
+    pub motion: f64,
 }
 
 impl GateState {

@@ -18,6 +18,10 @@ use super::history::{History, Sample};
 use super::rate_check::RateCheck;
 use super::window::{fill_window, ForecastChoice, WindowForecaster};
 
+/// The largest `gain_band`: a gain error of 1/2 already lets the band's upper side run at
+/// twice the dead-reckoned motion.
+pub const MAX_GAIN_BAND: f64 = 0.5;
+
 /// After a degraded alarm ends, new alarms are degraded at once for this many times
 /// `max_alarm` samples.
 const PROBATION_ALARMS: usize = 5;
@@ -107,6 +111,14 @@ pub struct MitigatorConfig {
     /// ([`RECKON_TEST_THRESHOLD`]): it sees a drift too slow for the drift test where the
     /// rate is known well enough, above all on a robot at rest. 0 = off.
     pub reckon_test_horizon: usize,
+    /// With the rate: the largest relative gain error of the rate the alarm's dead
+    /// reckoning allows for (0 = off, the default; at most [`MAX_GAIN_BAND`]). In alarm the
+    /// output is bounded by the gain band ([`Mitigator::gain_band`]) as the signal-only free
+    /// run is by its envelope: while the truth lies in it, no output is farther from it than
+    /// the measurement, so a rate with a scale error up to this (or up to what the rate's
+    /// check has not excluded, if less) cannot carry the output away. It costs long
+    /// attacks on an exact rate: the band grows with the motion and lets them through.
+    pub gain_band: f64,
 }
 
 /// Signal only, a jump followed by a measurement that moves as the plant did is either the
@@ -172,6 +184,7 @@ impl Default for MitigatorConfig {
             reckon_horizon: 400,
             rate_tolerance: super::rate_check::TOLERANCE,
             reckon_test_horizon: 60,
+            gain_band: 0.0,
         }
     }
 }
@@ -226,6 +239,12 @@ impl MitigatorConfig {
         }
         if self.trend_window < 2 {
             return err(format!("Expected trend_window >= 2, got {}", self.trend_window));
+        }
+        if !(self.gain_band.is_finite() && (0.0..=MAX_GAIN_BAND).contains(&self.gain_band)) {
+            return err(format!(
+                "Expected 0 <= gain_band <= {MAX_GAIN_BAND}, got {}",
+                self.gain_band
+            ));
         }
         Ok(())
     }
@@ -719,6 +738,32 @@ impl Mitigator {
         Some((gate.anchor.min(moved) - margin, gate.anchor.max(moved) + margin))
     }
 
+    /// With the rate and `gain_band` > 0, the range `[lo, hi]` the true value can be in at
+    /// this sample of an alarm if the rate's gain is off 1 by no more than b, the largest
+    /// error the rate's check has not excluded ([`RateCheck::gain_bound`]) but at most
+    /// `gain_band`: the dead reckoning `free` ± b/(1 − b) of the motion integrated since
+    /// the anchor (a rate s times the true one dead-reckons the motion M where the plant
+    /// moved M/s), widened by the alarm's band, `clear_threshold`·σ̂·√(1 + n/
+    /// `drift_horizon`). None signal only, when off, or not in alarm.
+    pub fn gain_band(&self, gate: &GateState, free: f64) -> Option<(f64, f64)> {
+        if self.signal_only()
+            || self.cfg.gain_band <= 0.0
+            || !gate.alarm
+            || !gate.anchor.is_finite()
+            || !free.is_finite()
+        {
+            return None;
+        }
+        let b = self
+            .rate_check
+            .gain_bound(self.sigma(), self.cfg.rate_tolerance)
+            .min(self.cfg.gain_band);
+        let n = (gate.anchor_lead + gate.alarm_len) as f64;
+        let margin = self.cfg.gate.clear * self.sigma() * (1.0 + n / self.cfg.gate.drift_horizon).sqrt();
+        let half = b / (1.0 - b) * gate.motion.abs() + margin;
+        Some((free - half, free + half))
+    }
+
     /// In alarm with an envelope, the output moves from the free run towards the
     /// measurement just as far as needed for it to be no farther from any value in the
     /// envelope than the measurement is: a measurement inside the envelope passes; one
@@ -736,7 +781,7 @@ impl Mitigator {
         if e.status != Status::Mitigating || !y.is_finite() || !e.committed.is_nan() {
             return;
         }
-        let Some((lo, hi)) = self.envelope(&e.gate) else {
+        let Some((lo, hi)) = self.envelope(&e.gate).or_else(|| self.gain_band(&e.gate, e.output)) else {
             return;
         };
         let free = e.output;
@@ -829,6 +874,7 @@ impl Mitigator {
             gate.alarm_len += 1;
             gate.free_len += 1;
             gate.clear_count = 0;
+            gate.motion += cfg.ar.rate_gain * u;
             if self.bound_reached(&gate) {
                 return self.degrade(y, gate);
             }
@@ -941,6 +987,7 @@ impl Mitigator {
             gate.evidence = true;
             gate.alarm_len += 1;
             gate.free_len += 1;
+            gate.motion += cfg.ar.rate_gain * u;
             let score = (y - prediction) / sigma;
             return Evaluation::untrusted(prediction, y, score, gate);
         }
@@ -960,6 +1007,10 @@ impl Mitigator {
         gate.free_len = 1;
         gate.anchor = self.last_output_before(leaked);
         gate.anchor_lead = leaked;
+        if !self.signal_only() {
+            let h = &self.history;
+            gate.motion = cfg.ar.rate_gain * ((0..leaked).map(|b| h.get(b).u).sum::<f64>() + u);
+        }
         if self.signal_only() && self.probation > 0 {
             // Soon after a degraded alarm the trusted history may hold the attack: a free
             // run would start from it, so this alarm is degraded from its first sample.
@@ -1020,6 +1071,7 @@ impl Mitigator {
         let cfg = self.cfg;
         let mut gate = self.gate;
         gate.alarm_len += 1;
+        gate.motion += cfg.ar.rate_gain * u;
         let score = (y - prediction) / sigma;
         let last = *self.history.get(0);
         let own = (y - self.raw_prediction(u)).abs();
@@ -1486,6 +1538,7 @@ impl Mitigator {
                 g.near.pos,
                 g.near.neg,
                 g.anchor,
+                g.motion,
                 s.near.motion,
                 s.near.var,
             ]
