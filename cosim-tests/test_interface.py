@@ -68,6 +68,21 @@ def test_bad_sample_period_is_an_error_with_a_message(raw, name, variable, value
     assert "sample_period" in text and ("min = 0.000001" in text or "must be finite" in text), text
 
 
+@pytest.mark.parametrize("value", [-0.01, 0.6, float("nan")])
+def test_gain_band_outside_its_range_is_an_error_with_a_message(raw, value):
+    r = raw("FdiMitigation").instantiate()
+    r.slave.setupExperiment(startTime=0.0)
+    with pytest.raises(FMICallException):
+        r.slave.setReal([r.vr["gain_band"]], [value])
+    assert any("gain_band" in m for m in errors(r)), r.messages
+    # A value in range is taken, and read back (a fresh instance: an error ends this one).
+    r = raw("FdiMitigation").instantiate()
+    r.slave.setupExperiment(startTime=0.0)
+    r.slave.setReal([r.vr["gain_band"]], [0.02])
+    r.slave.enterInitializationMode()
+    assert r.slave.getReal([r.vr["gain_band"]]) == [0.02]
+
+
 def test_nan_parameter_is_an_error(raw):
     r = raw("FdiMitigation").instantiate()
     with pytest.raises(FMICallException):

@@ -1,5 +1,6 @@
 //! The bridge under load (issue 10, item 6): `cargo bench -p fdi-bridge --bench streams`
-//! [`-- --streams 100,500,1000 --seconds 10 --saturate 5 --slots 10 --time-limit MS --echo`].
+//! [`-- --streams 100,500,1000 --seconds 10 --saturate 5 --slots 10 --time-limit MS --echo
+//! --bridge-cpus LIST`].
 //!
 //! Starts `fdi-bridge` (the release binary) on a loopback port, publishes N sequenced
 //! streams at 20 Hz from one zenoh session (spread over `--slots` instants of each period,
@@ -22,6 +23,10 @@
 //! key (its input and output keys declared at its first sample, as the bridge does): the
 //! bridge without its filter, its counters and the rest of its per-stream state. What the
 //! bridge's latency has above the echo's is the share of the bridge's own work.
+//!
+//! `--bridge-cpus LIST` starts the bridge (or the echo) under `taskset -c LIST`: with the
+//! harness under `taskset -c 0` and `--bridge-cpus 1`, the load generator and the bridge
+//! each have a core of their own.
 
 use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
@@ -50,6 +55,10 @@ struct Args {
     time_limit: Option<u64>,
     /// The echo node in the bridge's place.
     echo: bool,
+    /// The CPUs the bridge (or echo) process may run on (`taskset -c` list), e.g. `1`
+    /// with the harness itself under `taskset -c 0`: the load generator off the bridge's
+    /// core.
+    bridge_cpus: Option<String>,
 }
 
 fn args() -> Args {
@@ -60,6 +69,7 @@ fn args() -> Args {
         slots: SLOTS,
         time_limit: None,
         echo: false,
+        bridge_cpus: None,
     };
     let argv: Vec<String> = std::env::args().skip(1).collect();
     let mut i = 0;
@@ -76,6 +86,7 @@ fn args() -> Args {
             "--saturate" => a.saturate = value.parse().expect("--saturate S"),
             "--time-limit" => a.time_limit = Some(value.parse().expect("--time-limit MS")),
             "--slots" => a.slots = value.parse().ok().filter(|&n| n > 0).expect("--slots N (N >= 1)"),
+            "--bridge-cpus" => a.bridge_cpus = Some(value),
             "--echo" => {
                 a.echo = true;
                 i += 1;
@@ -108,7 +119,7 @@ struct BridgeProcess {
 }
 
 impl BridgeProcess {
-    fn start(dir: &std::path::Path, transport: &str, echo: bool) -> BridgeProcess {
+    fn start(dir: &std::path::Path, transport: &str, echo: bool, cpus: Option<&str>) -> BridgeProcess {
         let port = std::net::TcpListener::bind("127.0.0.1:0")
             .unwrap()
             .local_addr()
@@ -126,15 +137,24 @@ impl BridgeProcess {
             ),
         )
         .unwrap();
-        let mut command = if echo {
-            let mut c = Command::new(std::env::current_exe().unwrap());
-            c.arg(ECHO_NODE).arg(&endpoint).arg(transport);
-            c
+        let program = if echo {
+            std::env::current_exe().unwrap()
         } else {
-            let mut c = Command::new(bridge_binary());
-            c.arg("-c").arg(&config);
-            c
+            bridge_binary()
         };
+        let mut command = match cpus {
+            Some(list) => {
+                let mut c = Command::new("taskset");
+                c.arg("-c").arg(list).arg(program);
+                c
+            }
+            None => Command::new(program),
+        };
+        if echo {
+            command.arg(ECHO_NODE).arg(&endpoint).arg(transport);
+        } else {
+            command.arg("-c").arg(&config);
+        }
         let mut child = command.stdout(Stdio::piped()).spawn().unwrap();
         let mut line = String::new();
         std::io::BufRead::read_line(&mut std::io::BufReader::new(child.stdout.take().unwrap()), &mut line).unwrap();
@@ -279,12 +299,13 @@ fn run(
     paced: Option<usize>,
     time_limit: Option<u64>,
     echo: bool,
+    cpus: Option<&str>,
 ) -> Run {
     // The same transport settings for the bridge and the robots' session, if any.
     let transport = time_limit.map_or(String::new(), |ms| {
         format!(", transport: {{ link: {{ tx: {{ queue: {{ batching: {{ time_limit: {ms} }} }} }} }} }}")
     });
-    let bridge = BridgeProcess::start(dir, &transport, echo);
+    let bridge = BridgeProcess::start(dir, &transport, echo, cpus);
     let z = session(&bridge.endpoint, &transport);
     let start = Instant::now();
     let latencies = Arc::new(Mutex::new(Vec::with_capacity(streams * (seconds / TS) as usize + 16)));
@@ -396,10 +417,30 @@ fn main() {
     let mut runs: Vec<(Run, bool)> = a
         .streams
         .iter()
-        .map(|&n| (run(&dir, n, a.seconds, Some(a.slots), a.time_limit, a.echo), true))
+        .map(|&n| {
+            let r = run(
+                &dir,
+                n,
+                a.seconds,
+                Some(a.slots),
+                a.time_limit,
+                a.echo,
+                a.bridge_cpus.as_deref(),
+            );
+            (r, true)
+        })
         .collect();
     if a.saturate > 0.0 {
-        runs.push((run(&dir, 1000, a.saturate, None, a.time_limit, a.echo), false));
+        let r = run(
+            &dir,
+            1000,
+            a.saturate,
+            None,
+            a.time_limit,
+            a.echo,
+            a.bridge_cpus.as_deref(),
+        );
+        runs.push((r, false));
     }
     for (r, paced) in &runs {
         let counter = |name: &str| r.stats.as_ref().map_or("–".into(), |s| s["totals"][name].to_string());
