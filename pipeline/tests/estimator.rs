@@ -714,6 +714,33 @@ fn with_the_rate_the_gain_band_keeps_a_miscalibrated_dead_reckoning_no_worse_tha
         early <= GAIN_BAND_EARLY_ERROR,
         "with the band: {early} m off in the first 5 s"
     );
+    // Mid-alarm, the band's state round-trips bit for bit; a non-finite motion is refused.
+    let cfg = MitigatorConfig {
+        gain_band: 0.02,
+        ..with_rate(MitigatorConfig::default().reckon_test_horizon)
+    };
+    let mut m = Mitigator::new(cfg).unwrap();
+    let y = |k: usize| 0.7 * k as f64 * TS + if k >= 60 { 0.3 } else { 0.0 };
+    for k in 0..200 {
+        m.step(y(k), 0.98 * 0.7);
+    }
+    let saved = m.export_state();
+    assert!(
+        saved.gate.alarm && saved.gate.motion > 0.0,
+        "in alarm, with motion: {:?}",
+        saved.gate
+    );
+    let mut n = Mitigator::new(cfg).unwrap();
+    n.import_state(&saved).unwrap();
+    for k in 200..400 {
+        assert_eq!(
+            m.step(y(k), 0.98 * 0.7).output.to_bits(),
+            n.step(y(k), 0.98 * 0.7).output.to_bits()
+        );
+    }
+    let mut bad = saved.clone();
+    bad.gate.motion = f64::NAN;
+    assert!(Mitigator::new(cfg).unwrap().import_state(&bad).is_err());
     assert!(
         MitigatorConfig {
             gain_band: 0.6,

@@ -176,7 +176,11 @@ pub fn run(models: &Path, classifier_steps: Option<i32>) -> Result<(), String> {
     let mut breakdown: Option<(Vec<u128>, Vec<StepKind>, Vec<Costs>)> = None;
     for (label, use_aux, stack) in [
         ("FdiMitigation, signal only (AR)", false, false),
-        ("FdiMitigation, with aux_rate (ARX + drift test)", true, false),
+        (
+            "FdiMitigation, with aux_rate (ARX, drift and reckoning tests)",
+            true,
+            false,
+        ),
         ("FdiMitigation, learned stack (Stage I + eq 3.13)", false, true),
     ] {
         let mut m = Instance::<FdiMitigation>::new(Logger::new(None, "bench", false), resources.clone()).unwrap();
