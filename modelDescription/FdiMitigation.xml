@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table in Rust by `cargo xtask model-description`; do not edit. -->
-<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{97072e65-e3eb-c444-03c0-9e3dbeb9c25b}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{2d9837bc-607e-bc16-3e82-96def375f7a1}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FdiMitigation" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1"></Unit>
@@ -92,8 +92,8 @@
       <Real start="0.005" unit="1" min="0"/>
     </ScalarVariable>
     <!-- 20 -->
-    <ScalarVariable name="gain_band" valueReference="29" description="With use_aux_rate: the largest relative gain error of aux_rate the alarm's dead reckoning allows for (0 = off, the default; at most 0.5). In alarm the output is kept within a band about the dead reckoning, that error (or what the rate's check has not excluded, if less) times the motion integrated since the alarm began: while the true value lies in the band, the output is no farther from it than y_measured is, so a miscalibrated rate cannot carry the output away. On an exact rate it lets long attacks through, as the band grows with the motion (README, With odometry, a rate with a scale error)" causality="parameter" variability="fixed">
-      <Real start="0" unit="1" min="0" max="0.5"/>
+    <ScalarVariable name="gain_band" valueReference="29" description="With use_aux_rate: the largest relative gain error of aux_rate the alarm's dead reckoning allows for (0 = off; at most 0.5; the default 0.005 is rate_tolerance's default, the errors the rate's check lets pass). In alarm the output is kept within a band about the dead reckoning, that error (or what the rate's check has not excluded, if less) times the motion integrated since the alarm began, plus as much again up to clear_threshold times the noise's spread: while the true value lies in the band, the output is no farther from it than y_measured is, so a miscalibrated rate cannot carry the output away. On an exact rate it lets long attacks through, as the band grows with the motion (README, With odometry, a rate with a scale error)" causality="parameter" variability="fixed">
+      <Real start="0.005" unit="1" min="0" max="0.5"/>
     </ScalarVariable>
     <!-- 21 -->
     <ScalarVariable name="reckon_test_horizon" valueReference="28" description="With use_aux_rate: time constant of the reckoning test's dead reckoning (aux_rate integrated, pulled towards trusted measurements with this time constant); the measurement against it, less what a gain error of aux_rate not yet excluded by the rate's check could explain over the motion it integrated, feeds a CUSUM that raises the alarm on a drift too slow for the drift test (above all on a robot at rest) and holds it while the drift lasts. 0 = off" causality="parameter" variability="fixed">

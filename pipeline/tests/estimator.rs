@@ -661,6 +661,73 @@ fn with_the_rate_a_gain_error_within_the_tolerance_raises_no_alarm_in_the_reckon
     }
 }
 
+/// With the rate (`aux_rate` = `scale` × 0.7 m/s) and `gain_band`, drives at 0.7 m/s
+/// under 0.02 m of noise with `bias(t)` on the measurement: per sample the true position,
+/// the measurement and the output, and whether the rate was found miscalibrated.
+fn drive_with_bias(
+    gain_band: f64,
+    scale: f64,
+    seed: u64,
+    samples: usize,
+    bias: impl Fn(f64) -> f64,
+) -> (Vec<(f64, f64, f64)>, bool) {
+    let cfg = MitigatorConfig {
+        gain_band,
+        ..with_rate(MitigatorConfig::default().reckon_test_horizon)
+    };
+    let mut m = Mitigator::new(cfg).unwrap();
+    let mut noise = Noise(SplitMix64(seed));
+    let trace = (0..samples)
+        .map(|k| {
+            let t = k as f64 * TS;
+            let x = 0.7 * t;
+            let y = x + 0.02 * noise.gaussian() + bias(t);
+            (x, y, m.step(y, scale * 0.7).output)
+        })
+        .collect();
+    (trace, m.rate_miscalibrated())
+}
+
+/// With the rate 0.4 % short (within the default `rate_tolerance`: the check keeps it) and a
+/// 0.3 m bias that never ends from 3 s, driving at 0.7 m/s for 10 minutes: without the gain
+/// band the alarm's dead reckoning carries the 0.4 % and ends farther from the truth than
+/// the measurement by more than this [m] (measured 1.43 m) …
+const TOLERATED_ERROR_WITHOUT_BAND: f64 = 1.0;
+/// … with the default band (`gain_band` = the check's tolerance) by no more than this [m]
+/// (measured 0.000 m), and it still removes the bias for this long [s] (measured
+/// 32.75 s to 0.1 m: the band grows by 0.5 % of the motion and passes the bias once it is
+/// wider than half of it).
+const TOLERATED_ERROR_WITH_BAND: f64 = 0.005;
+const TOLERATED_ERROR_BIAS_REMOVED_FOR: f64 = 26.0;
+
+#[test]
+fn by_default_the_gain_band_covers_the_gain_errors_the_rate_check_tolerates() {
+    let run = |gain_band: f64| {
+        let (trace, miscalibrated) =
+            drive_with_bias(gain_band, 0.996, 29, 12_000, |t| if t >= 3.0 { 0.3 } else { 0.0 });
+        assert!(!miscalibrated, "0.4 % is within the tolerance");
+        let excess = trace
+            .iter()
+            .fold(0.0f64, |w, &(x, y, o)| w.max((o - x).abs() - (y - x).abs()));
+        let removed = trace.iter().skip(60).position(|&(x, _, o)| (o - x).abs() >= 0.1);
+        (excess, removed.map_or(f64::INFINITY, |k| k as f64 * TS))
+    };
+    let (off, _) = run(0.0);
+    let (on, removed) = run(MitigatorConfig::default().gain_band);
+    assert!(
+        off > TOLERATED_ERROR_WITHOUT_BAND,
+        "without the band: {off} m worse than the measurement"
+    );
+    assert!(
+        on <= TOLERATED_ERROR_WITH_BAND,
+        "with the band: {on} m worse than the measurement"
+    );
+    assert!(
+        removed >= TOLERATED_ERROR_BIAS_REMOVED_FOR,
+        "with the band the bias is removed for {removed} s only"
+    );
+}
+
 /// With the rate 2 % short (`aux_rate` = 0.98 × the true velocity, 0.7 m/s, 0.02 m of
 /// noise) and a 0.3 m bias from 3 s for 60 s, before the rate's check has the evidence to
 /// find the error: without the gain band the alarm's dead reckoning carries the error and
@@ -668,7 +735,7 @@ fn with_the_rate_a_gain_error_within_the_tolerance_raises_no_alarm_in_the_reckon
 /// 0.3 m off) …
 const SCALE_ERROR_DEAD_RECKONING_OFF: f64 = 0.8;
 /// … with `gain_band` = 0.02 no output is farther from the truth than the measurement by
-/// more than this [m] (measured 0.000 m: the band holds the truth; 0.23 m off at the end) …
+/// more than this [m] (measured 0.000 m: the band holds the truth; 0.15 m off at the end) …
 const GAIN_BAND_EXCESS: f64 = 0.005;
 /// … and over the attack's first 5 s the output stays this close to the truth [m]
 /// (measured 0.073 m: the dead reckoning's own 2 % of 3.4 m; the measurement is 0.3 m off).
@@ -677,25 +744,22 @@ const GAIN_BAND_EARLY_ERROR: f64 = 0.08;
 #[test]
 fn with_the_rate_the_gain_band_keeps_a_miscalibrated_dead_reckoning_no_worse_than_the_measurement() {
     let run = |gain_band: f64| {
-        let cfg = MitigatorConfig {
-            gain_band,
-            ..with_rate(MitigatorConfig::default().reckon_test_horizon)
-        };
-        let mut m = Mitigator::new(cfg).unwrap();
-        let mut noise = Noise(SplitMix64(23));
+        let (trace, _) = drive_with_bias(gain_band, 0.98, 23, 1300, |t| {
+            if (3.0..63.0).contains(&t) {
+                0.3
+            } else {
+                0.0
+            }
+        });
         let (mut excess, mut early, mut end) = (0.0f64, 0.0f64, 0.0);
-        for k in 0..1300 {
+        for (k, &(x, y, o)) in trace.iter().enumerate() {
             let t = k as f64 * TS;
-            let x = 0.7 * t;
-            let bias = if (3.0..63.0).contains(&t) { 0.3 } else { 0.0 };
-            let y = x + 0.02 * noise.gaussian() + bias;
-            let e = m.step(y, 0.98 * 0.7);
-            excess = excess.max((e.output - x).abs() - (y - x).abs());
+            excess = excess.max((o - x).abs() - (y - x).abs());
             if (3.1..8.0).contains(&t) {
-                early = early.max((e.output - x).abs());
+                early = early.max((o - x).abs());
             }
             if (62.0..63.0).contains(&t) {
-                end = (e.output - x).abs();
+                end = (o - x).abs();
             }
         }
         (excess, early, end)
@@ -705,7 +769,7 @@ fn with_the_rate_the_gain_band_keeps_a_miscalibrated_dead_reckoning_no_worse_tha
         end > SCALE_ERROR_DEAD_RECKONING_OFF,
         "without the band: {end} m off at the end"
     );
-    let (excess, early, end) = run(0.02);
+    let (excess, early, _) = run(0.02);
     assert!(
         excess <= GAIN_BAND_EXCESS,
         "with the band: {excess} m worse than the measurement"

@@ -112,12 +112,14 @@ pub struct MitigatorConfig {
     /// rate is known well enough, above all on a robot at rest. 0 = off.
     pub reckon_test_horizon: usize,
     /// With the rate: the largest relative gain error of the rate the alarm's dead
-    /// reckoning allows for (0 = off, the default; at most [`MAX_GAIN_BAND`]). In alarm the
-    /// output is bounded by the gain band ([`Mitigator::gain_band`]) as the signal-only free
-    /// run is by its envelope: while the truth lies in it, no output is farther from it than
-    /// the measurement, so a rate with a scale error up to this (or up to what the rate's
-    /// check has not excluded, if less) cannot carry the output away. It costs long
-    /// attacks on an exact rate: the band grows with the motion and lets them through.
+    /// reckoning allows for (0 = off; at most [`MAX_GAIN_BAND`]; default the rate's check's
+    /// own tolerance, [`super::rate_check::TOLERANCE`]: the errors the check lets pass). In
+    /// alarm the output is bounded by the gain band ([`Mitigator::gain_band`]) as the
+    /// signal-only free run is by its envelope: while the truth lies in it, no output is
+    /// farther from it than the measurement, so a rate with a scale error up to this (or up
+    /// to what the rate's check has not excluded, if less) cannot carry the output away. It
+    /// costs long attacks on an exact rate: the band grows with the motion and lets them
+    /// through.
     pub gain_band: f64,
 }
 
@@ -184,7 +186,7 @@ impl Default for MitigatorConfig {
             reckon_horizon: 400,
             rate_tolerance: super::rate_check::TOLERANCE,
             reckon_test_horizon: 60,
-            gain_band: 0.0,
+            gain_band: super::rate_check::TOLERANCE,
         }
     }
 }
@@ -743,8 +745,15 @@ impl Mitigator {
     /// error the rate's check has not excluded ([`RateCheck::gain_bound`]) but at most
     /// `gain_band`: the dead reckoning `free` ± b/(1 − b) of the motion integrated since
     /// the anchor (a rate s times the true one dead-reckons the motion M where the plant
-    /// moved M/s), widened by the alarm's band, `clear_threshold`·σ̂·√(1 + n/
-    /// `drift_horizon`). None signal only, when off, or not in alarm.
+    /// moved M/s), widened by as much again, up to `clear_threshold`·σ̂ (what the
+    /// long-horizon reckoning's agreement test allows the reckoning): the anchor's own
+    /// noise, which a band in a long alarm must allow for, but not where the robot has not
+    /// moved since the anchor, so that a slow drift on a standing robot stays held off as
+    /// the reckoning test holds it. The margin does not grow with the alarm as the gate's
+    /// clearing band does: an exact rate dead-reckons without drift, and a margin that grew
+    /// by √(1 + n/`drift_horizon`) let long attacks through (README, "The gain band"). A
+    /// rate with noise of its own, whose dead reckoning walks at random, is not modelled.
+    /// None signal only, when off, or not in alarm.
     pub fn gain_band(&self, gate: &GateState, free: f64) -> Option<(f64, f64)> {
         if self.signal_only()
             || self.cfg.gain_band <= 0.0
@@ -758,9 +767,8 @@ impl Mitigator {
             .rate_check
             .gain_bound(self.sigma(), self.cfg.rate_tolerance)
             .min(self.cfg.gain_band);
-        let n = (gate.anchor_lead + gate.alarm_len) as f64;
-        let margin = self.cfg.gate.clear * self.sigma() * (1.0 + n / self.cfg.gate.drift_horizon).sqrt();
-        let half = b / (1.0 - b) * gate.motion.abs() + margin;
+        let gain = b / (1.0 - b) * gate.motion.abs();
+        let half = gain + self.reckon_band().min(gain);
         Some((free - half, free + half))
     }
 
