@@ -113,7 +113,7 @@ pub struct MitigatorConfig {
     pub reckon_test_horizon: usize,
     /// With the rate: the largest relative gain error of the rate the alarm's dead
     /// reckoning allows for (0 = off; at most [`MAX_GAIN_BAND`]; default the rate's check's
-    /// own tolerance, [`super::rate_check::TOLERANCE`]: the errors the check lets pass). In
+    /// own tolerance, `rate_tolerance`'s default of 0.005: the errors the check lets pass). In
     /// alarm the output is bounded by the gain band ([`Mitigator::gain_band`]) as the
     /// signal-only free run is by its envelope: while the truth lies in it, no output is
     /// farther from it than the measurement, so a rate with a scale error up to this (or up
