@@ -233,9 +233,9 @@ fn a_held_bias_is_flagged_at_both_ends_and_taken_as_a_level_shift() {
         let bias = if (300..340).contains(&k) { 3.0 } else { 0.0 };
         let y = two_sines(k) + bias;
         let e = m.step(y, 0.0);
-        // The jump is flagged (and, one sample later, accepted as a level shift) at both
-        // ends; every other sample passes.
-        assert_eq!(e.alarm, k == 300 || k == 340, "sample {k}");
+        // The jump and the sample after it are flagged (and, two samples later, the jump
+        // is accepted as a level shift) at both ends; every sample passes.
+        assert_eq!(e.alarm, [300, 301, 340, 341].contains(&k), "sample {k}");
         assert_eq!(e.output, y, "sample {k}");
     }
 }
@@ -263,12 +263,68 @@ fn removing_level_shifts_keeps_a_bias_out() {
 }
 
 #[test]
-fn accepting_level_shifts_lets_a_bias_pass_after_its_first_sample() {
+fn accepting_level_shifts_lets_a_bias_pass_after_two_samples() {
     let bias = |t: f64| if t >= 5.0 { 0.3 } else { 0.0 };
     let (out, alarm) = run(MitigatorConfig::default(), 300, 0.02, motion, bias);
     assert_eq!(alarm.iter().position(|&a| a), Some(100));
-    assert!(!alarm[101..].iter().any(|&a| a));
-    assert!((out[200] - (motion(200.0 * TS) + 0.3)).abs() < 0.08);
+    assert!(alarm[101]);
+    assert!(!alarm[102..].iter().any(|&a| a));
+    for k in 100..300 {
+        assert!((out[k] - (motion(k as f64 * TS) + 0.3)).abs() < 0.08, "sample {k}");
+    }
+}
+
+/// An attack from sample 100 on: the values `first`, then `then(t)`.
+fn from_sample_100(first: &'static [f64], then: impl Fn(f64) -> f64) -> impl Fn(f64) -> f64 {
+    move |t| match (t / TS).round() as usize {
+        ..=99 => 0.0,
+        k if k - 100 < first.len() => first[k - 100],
+        _ => then(t),
+    }
+}
+
+/// The largest offset of the free run in the first 15 samples after the flank [m] (measured
+/// 0.046: the trend window's slope; the free run from the attacked level was 0.35 off).
+const LEVEL_SHIFT_FLANK_TOLERANCE: f64 = 0.06;
+
+/// The flank of a large oscillation whose second sample moves as the plant can: one
+/// plant-like increment after the jump does not make a level shift, so the free run goes on
+/// from before the jump instead of from the attacked level.
+#[test]
+fn one_plant_like_sample_after_a_jump_is_not_a_level_shift() {
+    let attack = from_sample_100(&[0.3, 0.35], |t| {
+        0.35 + 1.5 * (std::f64::consts::TAU * 0.5 * (t - 101.0 * TS)).sin()
+    });
+    let (out, alarm) = run(MitigatorConfig::default(), 200, 0.02, motion, attack);
+    assert_eq!(alarm.iter().position(|&a| a), Some(100));
+    // The jump and the sample after it pass (what a level shift would need); from the
+    // third on, the output is the free run from before the jump, until the envelope opens
+    // to the oscillation's peak. A level shift accepted at the second sample had the free
+    // run start 0.35 up.
+    for k in 102..117 {
+        assert!(alarm[k], "sample {k}");
+        let off = out[k] - motion(k as f64 * TS);
+        assert!(off.abs() < LEVEL_SHIFT_FLANK_TOLERANCE, "sample {k}: {off}");
+    }
+}
+
+/// The largest offset of the free run in the first 8 samples of an alarm whose first
+/// attacked sample leaked in as trusted [m] (measured 0.012: the trend line's noise; a free
+/// run from the last committed value was 0.088 off, the leaked sample's offset and noise).
+const LEAKED_ANCHOR_TOLERANCE: f64 = 0.015;
+
+/// Signal only, the free run starts from the trend line fitted before the alarm, not from
+/// the last committed value, which may be the attack's first, smaller sample.
+#[test]
+fn a_leaked_first_sample_does_not_move_the_free_run() {
+    let attack = from_sample_100(&[0.1], |t| 0.1 + 2.0 * (std::f64::consts::TAU * (t - 100.0 * TS)).sin());
+    let (out, alarm) = run(MitigatorConfig::default(), 120, 0.02, motion, attack);
+    assert!(!alarm[100], "the first attacked sample is trusted");
+    assert!(alarm[101]);
+    for k in 102..110 {
+        let off = out[k] - motion(k as f64 * TS);
+        assert!(off.abs() < LEAKED_ANCHOR_TOLERANCE, "sample {k}: {off}");
+    }
 }
 
 #[test]

@@ -60,6 +60,7 @@ fn trace(index: usize, path: &Path, scope: Scope, options: &Options) -> Result<(
         "y_corrected": t.y_corrected,
         "alarm": t.alarm,
         "status": t.status,
+        "aux_rate": t.aux,
         "robot_x": t.pose.iter().map(|p| p[robot][0]).collect::<Vec<_>>(),
         "robot_y": t.pose.iter().map(|p| p[robot][1]).collect::<Vec<_>>(),
         "deviation_mitigated": deviation(&t, &twin, robot),

@@ -180,6 +180,8 @@ pub struct Trace {
     pub alarm: Vec<bool>,
     /// FdiMitigation's `status` (0 when it has none or is absent).
     pub status: Vec<i32>,
+    /// The rate FdiMitigation's `aux_rate` was given (NaN without mitigation).
+    pub aux: Vec<f64>,
 }
 
 impl Trace {
@@ -193,6 +195,7 @@ impl Trace {
         self.a.extend(more.a);
         self.alarm.extend(more.alarm);
         self.status.extend(more.status);
+        self.aux.extend(more.aux);
     }
 }
 
@@ -291,9 +294,9 @@ impl Loop {
                 a + m.model.get_real(aa)
             };
         }
-        let (mut y_cor, mut alarm, mut status) = (y_att, false, 0);
+        let (mut y_cor, mut alarm, mut status, mut aux) = (y_att, false, 0, f64::NAN);
         if let Some((m, v)) = self.mitigation.as_mut() {
-            let aux = self.plant.model.get_real(output_vr(j, self.odom));
+            aux = self.plant.model.get_real(output_vr(j, self.odom));
             m.model.set_real(v.y, y_att).map_err(|e| e.to_string())?;
             m.model.set_real(v.aux, aux).map_err(|e| e.to_string())?;
             y_cor = m.model.get_real(v.corrected);
@@ -319,6 +322,7 @@ impl Loop {
         tr.a.push(a);
         tr.alarm.push(alarm);
         tr.status.push(status);
+        tr.aux.push(aux);
         self.plant.model.do_step(t, STEP, &NoLog).map_err(|e| e.to_string())?;
         for m in &mut self.attack {
             m.model.do_step(t, STEP, &NoLog).map_err(|e| e.to_string())?;

@@ -126,6 +126,7 @@ fn window(t: &Trace, k0: usize, k1: usize) -> Trace {
         a: t.a[k0..k1].to_vec(),
         alarm: t.alarm[k0..k1].to_vec(),
         status: t.status[k0..k1].to_vec(),
+        aux: t.aux[k0..k1].to_vec(),
     }
 }
 

@@ -117,6 +117,12 @@ pub struct GateState {
     /// since the anchor, the motion whose scale the gain band widens with.
     #[serde(default)]
     pub motion: f64,
+    /// Signal only, in alarm: the sample after the jump moved as the plant can, and the
+    /// next one decides whether the jump was a level shift ([`LevelShift`]).
+    ///
+    /// [`LevelShift`]: super::mitigator::LevelShift
+    #[serde(default)]
+    pub shift_pending: bool,
 }
 
 impl GateState {

@@ -45,6 +45,10 @@ pub const DRIFT_LONG_RUN: f64 = 1.44;
 /// (README, "With the rate").
 pub const RECKON_TEST_THRESHOLD: f64 = 4.0 / 3.0;
 
+/// Signal only, the samples of an alarm that pass before a level shift is accepted with
+/// the next: the jump and one sample that moved as the plant can.
+const SHIFT_SAMPLES: usize = 2;
+
 /// Committed samples whose mean is the "standing" motion hypothesis of the gate.
 const STANDING_SAMPLES: usize = 3;
 
@@ -794,7 +798,11 @@ impl Mitigator {
         };
         let free = e.output;
         let output = if e.gate.note_side(y > free) {
-            y.clamp(lo, hi)
+            // Symmetric about the free run, so that the noise's large samples are taken off
+            // on both sides alike: the envelope itself reaches farther back (to "standing")
+            // than ahead, and clamping into it left the noise a bias towards the anchor.
+            let w = (hi - free).max(free - lo);
+            y.clamp(free - w, free + w)
         } else if y > hi {
             free.clamp(lo.max(2.0 * hi - y), hi)
         } else if y < lo {
@@ -1028,6 +1036,9 @@ impl Mitigator {
         if self.signal_only() {
             // The envelope's "moving on" hypothesis, whatever forecaster runs free.
             gate.slope = self.trend_slope(leaked);
+            if let Some(line) = self.trend_line_at(leaked) {
+                gate.anchor = line;
+            }
         }
         // Nothing leaked: the chain is the prediction already made (with a plugged-in
         // forecaster, one inference less at the alarm's first sample).
@@ -1037,7 +1048,7 @@ impl Mitigator {
             self.predict_replacing(leaked, u)
         };
         let prediction = if self.line_free_run() {
-            self.last_output_before(leaked) + (leaked + 1) as f64 * gate.slope
+            gate.anchor + (leaked + 1) as f64 * gate.slope
         } else {
             chained
         };
@@ -1137,13 +1148,30 @@ impl Mitigator {
                 // turns at once): any change of rate the plant can make is allowed.
                 let shift_like = (increment - (prediction - last.z)).abs()
                     <= cfg.rate_limit * cfg.ar.rate_gain + cfg.gate.clear * sigma;
-                if gate.alarm_len == 2 && shift_like && plausible && last.raw.is_finite() {
+                let shift = shift_like && plausible && last.raw.is_finite();
+                if gate.alarm_len == 2 && shift {
+                    // One plant-like increment may be the flank of a chirp or of noise
+                    // taken for a level: the next sample decides, and this one passes
+                    // as the jump did.
+                    gate.free_len += 1;
+                    gate.shift_pending = true;
+                    return Evaluation {
+                        output: y,
+                        attack_estimate: 0.0,
+                        committed: prediction,
+                        ..Evaluation::untrusted(prediction, y, score, gate)
+                    };
+                }
+                if gate.shift_pending && shift && self.history.len() >= SHIFT_SAMPLES {
+                    // The history moves by the jump, as the jump's sample measured it.
+                    let jump = self.history.get(SHIFT_SAMPLES - 1);
                     gate.clear();
                     return Evaluation {
-                        rebase: last.raw - last.z,
+                        rebase: jump.raw - jump.z,
                         ..Evaluation::trusted(y, prediction, score, gate, f64::NAN)
                     };
                 }
+                gate.shift_pending = false;
                 gate.free_len += 1;
                 let band = cfg.gate.clear * self.free_run_sigma(gate.free_len);
                 let near = (y - prediction).abs() <= band;
@@ -1233,6 +1261,23 @@ impl Mitigator {
         } else {
             slope
         }
+    }
+
+    /// Signal only, the trend line's value at the newest committed sample older than the
+    /// newest `skip`: the line fitted as [`Mitigator::trend_slope`] fits it, extrapolated
+    /// over the [`TREND_GUARD`] samples it leaves out. A measurement there may already hold
+    /// the attack's first, smaller values, and a single one holds the sensor's noise. None
+    /// when the window is not all accepted measurements.
+    fn trend_line_at(&self, skip: usize) -> Option<f64> {
+        let n = self.cfg.trend_window;
+        let from = skip + TREND_GUARD;
+        if n < 2 || self.history.len() < from + n || !(from..from + n).all(|b| self.history.get(b).measured) {
+            return None;
+        }
+        let mean_z = (0..n).map(|b| self.history.get(from + b).z).sum::<f64>() / n as f64;
+        let slope = self.fitted_slope(from, n);
+        // The window's mean lies (n − 1)/2 samples before its newest sample.
+        Some(mean_z + slope * ((n - 1) as f64 / 2.0 + TREND_GUARD as f64))
     }
 
     fn fitted_slope(&self, skip: usize, n: usize) -> f64 {
@@ -1376,11 +1421,17 @@ impl Mitigator {
             self.rewrite_from_reckoning();
         }
         if e.rebase != 0.0 && !self.history.is_empty() {
-            // The newest sample (the jump) is taken as measured, the older ones move to it.
-            let newest = self.history.get_mut(0);
-            newest.z = newest.raw;
-            newest.measured = true;
-            for b in 1..self.history.len() {
+            // The newest samples (the jump and the one that confirmed it) are taken as
+            // measured, the older ones move to them.
+            let level = SHIFT_SAMPLES.min(self.history.len());
+            for b in 0..level {
+                let s = self.history.get_mut(b);
+                if s.raw.is_finite() {
+                    s.z = s.raw;
+                    s.measured = true;
+                }
+            }
+            for b in level..self.history.len() {
                 let s = self.history.get_mut(b);
                 s.z += e.rebase;
                 s.raw += e.rebase;
@@ -1763,19 +1814,35 @@ mod tests {
         );
     }
 
+    /// The mean output error, over whole periods, a symmetric wideband attack leaves on a
+    /// line the free run follows exactly [m] (measured 0.0048, from the range widening
+    /// between a period's two samples; clamped into the envelope itself, which reaches back
+    /// to "standing", it was 0.069 towards the anchor).
+    const WIDEBAND_MEAN_ERROR: f64 = 0.006;
+
     #[test]
-    fn a_wideband_attack_is_projected_onto_the_envelope() {
+    fn a_wideband_attack_is_clamped_symmetrically_about_the_free_run() {
         // Changes side at every sample: from the third measurement in alarm on, the output
-        // is the measurement projected onto the envelope, not the free run's side of it.
+        // is the measurement clamped into the range about the free run that holds the whole
+        // envelope, not the free run's side of it.
         let seen = in_alarm(|k| if k % 2 == 0 { 1.0 } else { -1.0 });
         assert!(seen.len() > 90, "the attack holds the alarm ({} samples)", seen.len());
-        for (i, &(y, _, out, (lo, hi), g)) in seen.iter().enumerate() {
+        let mut errors = Vec::new();
+        for (i, &(y, free, out, (lo, hi), g)) in seen.iter().enumerate() {
             assert_eq!(g.sided, i + 1);
             assert_eq!(g.crossings, i);
             if g.sided >= WIDEBAND_MIN_SAMPLES {
-                assert_eq!(out, y.clamp(lo, hi), "sample {i} of the alarm");
+                let w = (hi - free).max(free - lo);
+                assert!(free - w <= lo && hi <= free + w);
+                assert_eq!(out, y.clamp(free - w, free + w), "sample {i} of the alarm");
+                // The line's own value: the free run is exact on it.
+                errors.push(out - free);
             }
         }
+        // Whole periods of the attack.
+        let n = errors.len() / 2 * 2;
+        let mean = errors[..n].iter().sum::<f64>() / n as f64;
+        assert!(mean.abs() <= WIDEBAND_MEAN_ERROR, "mean output error {mean}");
     }
 
     #[test]

@@ -1,0 +1,89 @@
+//! Replays a campaign trace's attacked measurement (and rate) through the mitigator with
+//! its defaults and prints, sample by sample, what it makes of it: the attack, the output
+//! and the forecast against the genuine measurement, the status and the score. The
+//! closed loop is not re-run: the measurements are the trace's, so the evaluations are
+//! the FMU's own in that run.
+//!
+//! `cargo xtask campaign --trace N FILE --full` writes the trace; then
+//! `cargo run --release -p fdi-pipeline --example replay_trace -- FILE [FROM [TO]]`
+//! (sample indices, default the whole run). Only traces of runs on the default
+//! parameters (`sample_period` 0.05 s, `use_aux_rate` either way) are replayed.
+
+use std::process::ExitCode;
+
+use fdi_pipeline::estimator::{ArConfig, Mitigator, MitigatorConfig};
+
+fn series(doc: &serde_json::Value, key: &str) -> Result<Vec<f64>, String> {
+    let values = doc[key].as_array().ok_or_else(|| format!("the trace has no `{key}`"))?;
+    // NaN is written as null.
+    Ok(values.iter().map(|v| v.as_f64().unwrap_or(f64::NAN)).collect())
+}
+
+fn replay(args: &[String]) -> Result<(), String> {
+    let path = args.first().ok_or("usage: replay_trace FILE [FROM [TO]]")?;
+    let index = |i: usize, default: usize| -> Result<usize, String> {
+        args.get(i)
+            .map_or(Ok(default), |a| a.parse().map_err(|e| format!("{a}: {e}")))
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?;
+    let doc: serde_json::Value = serde_json::from_str(&text).map_err(|e| format!("{path}: {e}"))?;
+    let mitigation = doc["mitigation"].as_object().ok_or("the trace has no mitigated run")?;
+    for (name, value) in mitigation {
+        let default = match name.as_str() {
+            "sample_period" => value.as_f64() == Some(0.05),
+            "use_aux_rate" => value.is_boolean(),
+            _ => false,
+        };
+        if !default {
+            return Err(format!("the run set {name} = {value}; only the defaults are replayed"));
+        }
+    }
+    let use_aux = mitigation
+        .get("use_aux_rate")
+        .and_then(|v| v.as_bool())
+        .unwrap_or(false);
+    let (y, attacked, rate) = (
+        series(&doc, "y")?,
+        series(&doc, "y_attacked")?,
+        series(&doc, "aux_rate")?,
+    );
+    let (from, to) = (index(1, 0)?, index(2, attacked.len())?.min(attacked.len()));
+    let defaults = MitigatorConfig::default();
+    let cfg = MitigatorConfig {
+        ar: ArConfig { use_aux, ..defaults.ar },
+        ..defaults
+    };
+    let ts = cfg.ar.rate_gain;
+    let mut m = Mitigator::new(cfg).map_err(|e| e.to_string())?;
+    println!("{}", doc["case"].as_str().unwrap_or(""));
+    println!("t [s], genuine y, attack, output − y, forecast − y, rate, status, score");
+    for k in 0..to {
+        let u = if use_aux { rate[k] } else { 0.0 };
+        let e = m.step(attacked[k], u);
+        if k >= from {
+            println!(
+                "{:.2}, {:.4}, {:.4}, {:.4}, {:.4}, {:.4}, {:?}, {:.1}",
+                k as f64 * ts,
+                y[k],
+                attacked[k] - y[k],
+                e.output - y[k],
+                e.prediction - y[k],
+                u,
+                e.status,
+                e.score
+            );
+        }
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match replay(&args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("replay_trace: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
