@@ -133,8 +133,10 @@ pub struct MitigatorConfig {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum LevelShift {
-    /// Trusted again after one such sample: an undetected drift's end is taken at once, so
-    /// no run is made worse than without mitigation; a bias passes after its first sample.
+    /// Trusted again after two such samples ([`SHIFT_SAMPLES`] pass meanwhile, the jump's
+    /// and the next): an undetected drift's end is taken at once, so no run is made worse
+    /// than without mitigation, and a bias passes. One plant-like sample is not enough: the
+    /// flank of a chirp or of noise can give one.
     Accept,
     /// Removed: the output is carried along the measurement's increments with the jump
     /// taken off until the measurement returns or the alarm reaches `max_alarm`. Biases are
