@@ -99,8 +99,9 @@ pub struct GateState {
     pub alarm_len: usize,
     /// Consecutive consistent samples while in alarm.
     pub clear_count: usize,
-    /// The last value before the alarm, where the plausibility envelope (signal only) and
-    /// the gain band (with the rate) start, and the samples between it and the alarm's
+    /// The last value before the alarm, where the plausibility envelope and the free run
+    /// (signal only; the trend line's value there, when its window is all measurements)
+    /// and the gain band (with the rate) start, and the samples between it and the alarm's
     /// first sample (leaked ones).
     pub anchor: f64,
     pub anchor_lead: usize,

@@ -803,6 +803,7 @@ impl Mitigator {
             // Symmetric about the free run, so that the noise's large samples are taken off
             // on both sides alike: the envelope itself reaches farther back (to "standing")
             // than ahead, and clamping into it left the noise a bias towards the anchor.
+            // (The gain band is symmetric about the dead reckoning already.)
             let w = (hi - free).max(free - lo);
             y.clamp(free - w, free + w)
         } else if y > hi {
