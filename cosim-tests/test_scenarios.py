@@ -23,12 +23,12 @@ REFERENCE = {
     (1, "attacked"): 1.359,
     (1, "mitigated"): 0.007,
     (1, "mitigated, long free run"): 0.007,
-    (1, "mitigated, signal only"): 1.068,
-    (1, "mitigated, signal only, long free run"): 0.981,
+    (1, "mitigated, signal only"): 1.029,
+    (1, "mitigated, signal only, long free run"): 0.926,
     (2, "attacked"): 1.410,
-    (2, "mitigated"): 0.649,
-    (2, "mitigated, long free run"): 0.621,
-    (2, "mitigated, long free run, no envelope"): 0.059,
+    (2, "mitigated"): 0.655,
+    (2, "mitigated, long free run"): 0.636,
+    (2, "mitigated, long free run, no envelope"): 0.042,
 }
 
 

@@ -46,7 +46,10 @@ from cosim.scenario import LINKS, SCENARIO_LINK, Setup, attacked_robot, deviatio
 # the figure. Measured |libcosim - fmpy| and |ecos - fmpy| (the two agree to 1e-3 m):
 #   chirp + least_squares 0.6797 vs 0.6489 -> 0.031    bias + least_squares 2.3950/2.3958 vs 2.3659 -> 0.030
 #   chirp + learned_stack 0.6872 vs 0.6477 -> 0.040    no attack            0.0287 vs 0.0    -> 0.029
-# (the learned stack's figure with the plant-trained set, models/plant, and its own Stage I).
+# (the learned stack's figure with the plant-trained set, models/plant, and its own Stage I;
+# all measured before the signal-only changes of commit bf6f336, after which fmpy's chirp
+# figures are 0.655 m with least_squares and 0.649 m with the learned stack, the demo's,
+# and the tolerances still hold).
 MASTER_DEVIATION_M = {"least_squares": 0.04, "learned_stack": 0.05}
 # The same for fmpy.ssp's runner on Scenario2.ssd, twin = the same SSD with kind = none. It
 # also starts every input at 0 instead of the connected output (the robots see their
@@ -346,7 +349,8 @@ def test_the_configurations_rank_as_under_fmpy(master, master_runs, fmpy_runs):
     # bias (mitigated for max_mitigation = 2 s only) > chirp > no attack, under fmpy and
     # under the master. Two configurations whose fmpy figures lie within the sum of their
     # tolerances are not ranked: the chirp with least squares and with the learned stack
-    # differ by 0.001 m under fmpy (0.6489 / 0.6477 m), less than the masters' delay moves them.
+    # differ by 0.001–0.006 m under fmpy (0.6489 / 0.6477 m before commit bf6f336, 0.655 /
+    # 0.649 m since), less than the masters' delay moves them.
     order = [("bias", "least_squares"), ("chirp", "learned_stack"), ("chirp", "least_squares"), ("none", "least_squares")]
     d = [master_deviation(master_runs(master, c), master_runs(master, None)) for c in order]
     f = [float(deviation(fmpy_runs(c), fmpy_runs(None), ROBOT).max()) for c in order]
