@@ -1254,7 +1254,7 @@ impl Mitigator {
         let n = self.cfg.trend_window;
         let fresh = self.history.len() >= skip + n && (skip..skip + n).all(|b| self.history.get(b).measured);
         let slope = if fresh {
-            self.fitted_slope(skip, n)
+            self.fitted_line(skip, n).1
         } else {
             self.slope_memory
         };
@@ -1277,13 +1277,14 @@ impl Mitigator {
         if n < 2 || self.history.len() < from + n || !(from..from + n).all(|b| self.history.get(b).measured) {
             return None;
         }
-        let mean_z = (0..n).map(|b| self.history.get(from + b).z).sum::<f64>() / n as f64;
-        let slope = self.fitted_slope(from, n);
+        let (mean_z, slope) = self.fitted_line(from, n);
         // The window's mean lies (n − 1)/2 samples before its newest sample.
         Some(mean_z + slope * ((n - 1) as f64 / 2.0 + TREND_GUARD as f64))
     }
 
-    fn fitted_slope(&self, skip: usize, n: usize) -> f64 {
+    /// The least-squares line through the `n` committed values older than the newest
+    /// `skip`: their mean and the slope per sample.
+    fn fitted_line(&self, skip: usize, n: usize) -> (f64, f64) {
         let mean_i = (n - 1) as f64 / 2.0;
         let mean_z = (0..n).map(|b| self.history.get(skip + b).z).sum::<f64>() / n as f64;
         let (mut sxy, mut sxx) = (0.0, 0.0);
@@ -1293,7 +1294,7 @@ impl Mitigator {
             sxy += i * (self.history.get(skip + b).z - mean_z);
             sxx += i * i;
         }
-        sxy / sxx
+        (mean_z, sxy / sxx)
     }
 
     fn bound_reached(&self, gate: &GateState) -> bool {
