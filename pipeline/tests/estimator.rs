@@ -784,6 +784,40 @@ fn by_default_the_gain_band_covers_the_gain_errors_the_rate_check_tolerates() {
     );
 }
 
+/// With an exact rate and a 0.3 m bias that never ends from 60 s, driving at 0.7 m/s: a
+/// minute of trusted driving has the rate check's long fit (pairs 5 s apart) know the gain
+/// better than the check's 0.5 % tolerance, so the gain band grows with what it knows, and the bias is removed for at least this long [s] (measured 117.6 s to
+/// 0.1 m; 29.75 s with the band sized by the judging fit alone, at the tolerance) …
+const LONG_FIT_BIAS_REMOVED_FOR: f64 = 100.0;
+/// … with no output farther from the truth than the measurement by more than this [m]
+/// (measured 0.000 m).
+const LONG_FIT_EXCESS: f64 = 0.005;
+
+#[test]
+fn with_an_exact_rate_the_long_fit_keeps_the_gain_band_narrow() {
+    let (trace, miscalibrated) = drive_with_bias(MitigatorConfig::default().gain_band, 1.0, 31, 12_000, |t| {
+        if t >= 60.0 {
+            0.3
+        } else {
+            0.0
+        }
+    });
+    assert!(!miscalibrated);
+    let excess = trace
+        .iter()
+        .fold(0.0f64, |w, &(x, y, o)| w.max((o - x).abs() - (y - x).abs()));
+    let start = (60.0 / TS) as usize + 1;
+    let removed = trace[start..]
+        .iter()
+        .position(|&(x, _, o)| (o - x).abs() >= 0.1)
+        .map_or(f64::INFINITY, |k| k as f64 * TS);
+    assert!(
+        removed >= LONG_FIT_BIAS_REMOVED_FOR,
+        "the bias is removed for {removed} s only"
+    );
+    assert!(excess <= LONG_FIT_EXCESS, "{excess} m worse than the measurement");
+}
+
 /// With the rate 2 % short (`aux_rate` = 0.98 × the true velocity, 0.7 m/s, 0.02 m of
 /// noise) and a 0.3 m bias from 3 s for 60 s, before the rate's check has the evidence to
 /// find the error: without the gain band the alarm's dead reckoning carries the error and

@@ -449,6 +449,11 @@ impl Mitigator {
             .max(cfg.drift_window)
             .max(cfg.trend_window + TREND_GUARD)
             .max(needed)
+            .max(if cfg.ar.use_aux {
+                2 * super::rate_check::LONG_PAIR + 1
+            } else {
+                0
+            })
             + cfg.ar.context()
             + 2;
         Ok(Mitigator {
@@ -748,8 +753,8 @@ impl Mitigator {
 
     /// With the rate and `gain_band` > 0, the range `[lo, hi]` the true value can be in at
     /// this sample of an alarm if the rate's gain is off 1 by no more than b, the largest
-    /// error the rate's check has not excluded ([`RateCheck::gain_bound`]) but at most
-    /// `gain_band`: the dead reckoning `free` ± b/(1 − b) of the motion integrated since
+    /// error the rate's check has not excluded ([`RateCheck::gain_bound`], or its long
+    /// fit's [`RateCheck::band_bound`] where tighter) but at most `gain_band`: the dead reckoning `free` ± b/(1 − b) of the motion integrated since
     /// the anchor (a rate s times the true one dead-reckons the motion M where the plant
     /// moved M/s), widened by as much again, up to `clear_threshold`·σ̂ (what the
     /// long-horizon reckoning's agreement test allows the reckoning): the anchor's own
@@ -769,9 +774,11 @@ impl Mitigator {
         {
             return None;
         }
+        let sigma = self.sigma();
         let b = self
             .rate_check
-            .gain_bound(self.sigma(), self.cfg.rate_tolerance)
+            .gain_bound(sigma, self.cfg.rate_tolerance)
+            .min(self.rate_check.band_bound(sigma))
             .min(self.cfg.gain_band);
         let gain = b / (1.0 - b) * gate.motion.abs();
         let half = gain + self.reckon_band().min(gain);
