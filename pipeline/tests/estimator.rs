@@ -818,6 +818,46 @@ fn with_an_exact_rate_the_long_fit_keeps_the_gain_band_narrow() {
     assert!(excess <= LONG_FIT_EXCESS, "{excess} m worse than the measurement");
 }
 
+/// With an exact rate, driving at 0.7 m/s, a 0.02 m/s ramp from 60 s for 7 s (2.9 % of the
+/// motion): after a minute the long fit knows the gain well enough for the reckoning test
+/// to raise the alarm within this long [s] of the ramp's start (measured 1.9 s; 4.35 s with
+/// the judging fit's bound alone) …
+const LONG_FIT_RAMP_DETECTED_WITHIN: f64 = 2.3;
+/// … and over the ramp's last second the output is off the truth by at most this on
+/// average [m] (measured 0.041 m, the drift it had before the alarm; 0.065 m with the
+/// judging fit's bound alone; the ramp itself 0.13 m).
+const LONG_FIT_RAMP_ERROR: f64 = 0.049;
+
+#[test]
+fn with_an_exact_rate_the_long_fit_lets_the_reckoning_test_see_a_slow_ramp() {
+    let (trace, miscalibrated) = drive_with_bias(MitigatorConfig::default().gain_band, 1.0, 37, 1400, |t| {
+        if (60.0..67.0).contains(&t) {
+            0.02 * (t - 60.0)
+        } else {
+            0.0
+        }
+    });
+    assert!(!miscalibrated);
+    let late: Vec<f64> = trace[(66.0 / TS) as usize..(67.0 / TS) as usize]
+        .iter()
+        .map(|&(x, _, o)| o - x)
+        .collect();
+    let mean = late.iter().sum::<f64>() / late.len() as f64;
+    let first = trace
+        .iter()
+        .position(|&(_, y, o)| o != y)
+        .map_or(f64::INFINITY, |k| k as f64 * TS - 60.0);
+    assert!(first >= 0.0, "a false alarm {} s before the ramp", -first);
+    assert!(
+        first <= LONG_FIT_RAMP_DETECTED_WITHIN,
+        "the alarm came {first} s after the ramp started"
+    );
+    assert!(
+        mean.abs() <= LONG_FIT_RAMP_ERROR,
+        "the output is {mean} m off over the ramp's last second"
+    );
+}
+
 /// With the rate 2 % short (`aux_rate` = 0.98 × the true velocity, 0.7 m/s, 0.02 m of
 /// noise) and a 0.3 m bias from 3 s for 60 s, before the rate's check has the evidence to
 /// find the error: without the gain band the alarm's dead reckoning carries the error and

@@ -111,7 +111,8 @@ pub struct MitigatorConfig {
     /// With the rate: the time constant, in samples, of the reckoning test's dead
     /// reckoning, pulled towards trusted measurements as the long one is. The measurement
     /// against it, less what a gain error of the rate not yet excluded could explain over
-    /// the motion it integrated ([`RateCheck::gain_bound`]), feeds a third CUSUM
+    /// the motion it integrated ([`RateCheck::gain_bound`], or the long fit's
+    /// [`RateCheck::band_bound`] where tighter), feeds a third CUSUM
     /// ([`RECKON_TEST_THRESHOLD`]): it sees a drift too slow for the drift test where the
     /// rate is known well enough, above all on a robot at rest. 0 = off.
     pub reckon_test_horizon: usize,
@@ -643,14 +644,19 @@ impl Mitigator {
 
     /// The reckoning test's residual in units of its spread, less what a gain error of the
     /// rate could explain: the measurement against the short dead reckoning, shrunk towards
-    /// 0 by the largest gain error not excluded ([`RateCheck::gain_bound`]) times the
-    /// motion the reckoning integrated.
+    /// 0 by the largest gain error not excluded ([`RateCheck::gain_bound`], or the long
+    /// fit's [`RateCheck::band_bound`] where tighter) times the motion the reckoning
+    /// integrated.
     fn near_excess(&self, y: f64, u: f64) -> f64 {
         let d = self.cfg.ar.rate_gain * u;
         let r = y - (self.near + d);
         let keep = 1.0 - 1.0 / self.cfg.reckon_test_horizon as f64;
         let motion = keep * (self.near_motion + d.abs());
-        let bound = self.rate_check.gain_bound(self.sigma(), self.cfg.rate_tolerance);
+        let sigma = self.sigma();
+        let bound = self
+            .rate_check
+            .gain_bound(sigma, self.cfg.rate_tolerance)
+            .min(self.rate_check.band_bound(sigma));
         let allowance = (bound * motion).min(f64::MAX);
         let sigma = self.near_var.sqrt().max(self.cfg.gate.sigma_floor);
         r.signum() * (r.abs() - allowance).max(0.0) / sigma

@@ -12,7 +12,7 @@
 //!
 //! A second, long fit on pairs [`LONG_PAIR`] samples apart (5 s, the same trusted samples)
 //! does not judge: its gain error not excluded ([`RateCheck::band_bound`]) sizes the gain
-//! band where it is tighter than the judging fit's, which it is once the robot has driven
+//! band and the reckoning test's allowance where it is tighter than the judging fit's, which it is once the robot has driven
 //! a few of its pairs (each spans five times the motion, so its standard error over the
 //! same samples is about a fifth).
 
@@ -115,8 +115,8 @@ impl RateCheck {
     /// distance from 1 plus [`SE_FACTOR`] of its standard errors (1 before its first pair).
     /// Its pairs span five times the motion of the judging fit's, so it is the tighter of
     /// the two once the robot has driven a few pairs; it has no floor, since it sizes the
-    /// gain band, which the check's tolerance need not widen where the fit knows the gain
-    /// better.
+    /// gain band and the reckoning test's allowance, which the check's tolerance need not
+    /// widen where the fit knows the gain better.
     pub fn band_bound(&self, sigma: f64) -> f64 {
         if self.long_sxx <= 0.0 {
             return 1.0;
