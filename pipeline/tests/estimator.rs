@@ -784,47 +784,13 @@ fn by_default_the_gain_band_covers_the_gain_errors_the_rate_check_tolerates() {
     );
 }
 
-/// With an exact rate and a 0.3 m bias that never ends from 60 s, driving at 0.7 m/s: a
-/// minute of trusted driving has the rate check's long fit (pairs 5 s apart) know the gain
-/// better than the check's 0.5 % tolerance, so the gain band grows with what it knows, and the bias is removed for at least this long [s] (measured 117.6 s to
-/// 0.1 m; 29.75 s with the band sized by the judging fit alone, at the tolerance) …
-const LONG_FIT_BIAS_REMOVED_FOR: f64 = 100.0;
-/// … with no output farther from the truth than the measurement by more than this [m]
-/// (measured 0.000 m).
-const LONG_FIT_EXCESS: f64 = 0.005;
-
-#[test]
-fn with_an_exact_rate_the_long_fit_keeps_the_gain_band_narrow() {
-    let (trace, miscalibrated) = drive_with_bias(MitigatorConfig::default().gain_band, 1.0, 31, 12_000, |t| {
-        if t >= 60.0 {
-            0.3
-        } else {
-            0.0
-        }
-    });
-    assert!(!miscalibrated);
-    let excess = trace
-        .iter()
-        .fold(0.0f64, |w, &(x, y, o)| w.max((o - x).abs() - (y - x).abs()));
-    let start = (60.0 / TS) as usize + 1;
-    let removed = trace[start..]
-        .iter()
-        .position(|&(x, _, o)| (o - x).abs() >= 0.1)
-        .map_or(f64::INFINITY, |k| k as f64 * TS);
-    assert!(
-        removed >= LONG_FIT_BIAS_REMOVED_FOR,
-        "the bias is removed for {removed} s only"
-    );
-    assert!(excess <= LONG_FIT_EXCESS, "{excess} m worse than the measurement");
-}
-
 /// With an exact rate, driving at 0.7 m/s, a 0.02 m/s ramp from 60 s for 7 s (2.9 % of the
 /// motion): after a minute the long fit knows the gain well enough for the reckoning test
 /// to raise the alarm within this long [s] of the ramp's start (measured 1.9 s; 4.35 s with
 /// the judging fit's bound alone) …
 const LONG_FIT_RAMP_DETECTED_WITHIN: f64 = 2.3;
 /// … and over the ramp's last second the output is off the truth by at most this on
-/// average [m] (measured 0.041 m, the drift it had before the alarm; 0.065 m with the
+/// average [m] (measured 0.042 m, the drift it had before the alarm; 0.065 m with the
 /// judging fit's bound alone; the ramp itself 0.13 m).
 const LONG_FIT_RAMP_ERROR: f64 = 0.049;
 

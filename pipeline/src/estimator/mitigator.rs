@@ -112,7 +112,7 @@ pub struct MitigatorConfig {
     /// reckoning, pulled towards trusted measurements as the long one is. The measurement
     /// against it, less what a gain error of the rate not yet excluded could explain over
     /// the motion it integrated ([`RateCheck::gain_bound`], or the long fit's
-    /// [`RateCheck::band_bound`] where tighter), feeds a third CUSUM
+    /// [`RateCheck::long_bound`] where tighter), feeds a third CUSUM
     /// ([`RECKON_TEST_THRESHOLD`]): it sees a drift too slow for the drift test where the
     /// rate is known well enough, above all on a robot at rest. 0 = off.
     pub reckon_test_horizon: usize,
@@ -645,7 +645,7 @@ impl Mitigator {
     /// The reckoning test's residual in units of its spread, less what a gain error of the
     /// rate could explain: the measurement against the short dead reckoning, shrunk towards
     /// 0 by the largest gain error not excluded ([`RateCheck::gain_bound`], or the long
-    /// fit's [`RateCheck::band_bound`] where tighter) times the motion the reckoning
+    /// fit's [`RateCheck::long_bound`] where tighter) times the motion the reckoning
     /// integrated.
     fn near_excess(&self, y: f64, u: f64) -> f64 {
         let d = self.cfg.ar.rate_gain * u;
@@ -656,7 +656,7 @@ impl Mitigator {
         let bound = self
             .rate_check
             .gain_bound(sigma, self.cfg.rate_tolerance)
-            .min(self.rate_check.band_bound(sigma));
+            .min(self.rate_check.long_bound(sigma));
         let allowance = (bound * motion).min(f64::MAX);
         let sigma = self.near_var.sqrt().max(self.cfg.gate.sigma_floor);
         r.signum() * (r.abs() - allowance).max(0.0) / sigma
@@ -759,8 +759,8 @@ impl Mitigator {
 
     /// With the rate and `gain_band` > 0, the range `[lo, hi]` the true value can be in at
     /// this sample of an alarm if the rate's gain is off 1 by no more than b, the largest
-    /// error the rate's check has not excluded ([`RateCheck::gain_bound`], or its long
-    /// fit's [`RateCheck::band_bound`] where tighter) but at most `gain_band`: the dead reckoning `free` ± b/(1 − b) of the motion integrated since
+    /// error the rate's check has not excluded ([`RateCheck::gain_bound`]) but at most
+    /// `gain_band`: the dead reckoning `free` ± b/(1 − b) of the motion integrated since
     /// the anchor (a rate s times the true one dead-reckons the motion M where the plant
     /// moved M/s), widened by as much again, up to `clear_threshold`·σ̂ (what the
     /// long-horizon reckoning's agreement test allows the reckoning): the anchor's own
@@ -780,11 +780,12 @@ impl Mitigator {
         {
             return None;
         }
-        let sigma = self.sigma();
+        // Not the long fit's tighter bound (`RateCheck::long_bound`): an anchor an unseen
+        // drift moved, with the rate off by more than the check has yet seen, is then held
+        // on the dead reckoning for good (README, "The gain band").
         let b = self
             .rate_check
-            .gain_bound(sigma, self.cfg.rate_tolerance)
-            .min(self.rate_check.band_bound(sigma))
+            .gain_bound(self.sigma(), self.cfg.rate_tolerance)
             .min(self.cfg.gain_band);
         let gain = b / (1.0 - b) * gate.motion.abs();
         let half = gain + self.reckon_band().min(gain);

@@ -11,8 +11,8 @@
 //! signal-only twin for the rest of the run.
 //!
 //! A second, long fit on pairs [`LONG_PAIR`] samples apart (5 s, the same trusted samples)
-//! does not judge: its gain error not excluded ([`RateCheck::band_bound`]) sizes the gain
-//! band and the reckoning test's allowance where it is tighter than the judging fit's, which it is once the robot has driven
+//! does not judge: its gain error not excluded ([`RateCheck::long_bound`]) sizes the
+//! reckoning test's allowance where it is tighter than the judging fit's, which it is once the robot has driven
 //! a few of its pairs (each spans five times the motion, so its standard error over the
 //! same samples is about a fifth).
 
@@ -30,8 +30,8 @@ pub const MIN_MOTION: f64 = 10.0;
 pub const HORIZON: f64 = 6000.0;
 /// A pair's residual against the fit counts up to this many times its spread.
 pub const CLIP: f64 = 3.0;
-/// The samples between the pairs of the long fit, the one the gain band is sized by
-/// ([`RateCheck::band_bound`]): 5 s at 20 Hz, five times the judging fit's 1 s, so that a
+/// The samples between the pairs of the long fit, the one the reckoning test's allowance
+/// is sized by ([`RateCheck::long_bound`]): 5 s at 20 Hz, five times the judging fit's 1 s, so that a
 /// pair spans five times the motion and the fit's standard error is about a fifth over
 /// the same trusted samples.
 pub const LONG_PAIR: usize = 100;
@@ -114,10 +114,10 @@ impl RateCheck {
     /// The largest relative gain error of the rate the long fit has not excluded: its
     /// distance from 1 plus [`SE_FACTOR`] of its standard errors (1 before its first pair).
     /// Its pairs span five times the motion of the judging fit's, so it is the tighter of
-    /// the two once the robot has driven a few pairs; it has no floor, since it sizes the
-    /// gain band and the reckoning test's allowance, which the check's tolerance need not
-    /// widen where the fit knows the gain better.
-    pub fn band_bound(&self, sigma: f64) -> f64 {
+    /// the two once the robot has driven a few pairs; it has no floor: it sizes the
+    /// reckoning test's allowance, which the check's tolerance need not widen where the
+    /// fit knows the gain better. (Not the gain band's: README, "The gain band".)
+    pub fn long_bound(&self, sigma: f64) -> f64 {
         if self.long_sxx <= 0.0 {
             return 1.0;
         }
