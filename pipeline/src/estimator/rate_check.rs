@@ -12,9 +12,9 @@
 //!
 //! A second, long fit on pairs [`LONG_PAIR`] samples apart (5 s, the same trusted samples)
 //! does not judge: its gain error not excluded ([`RateCheck::long_bound`]) sizes the
-//! reckoning test's allowance where it is tighter than the judging fit's, which it is once the robot has driven
-//! a few of its pairs (each spans five times the motion, so its standard error over the
-//! same samples is about a fifth).
+//! reckoning test's allowance where it is tighter than the judging fit's, which it is
+//! once the robot has driven a few of its pairs (each spans five times the motion, so its
+//! standard error over the same samples is about a fifth).
 
 use serde::{Deserialize, Serialize};
 
@@ -31,9 +31,9 @@ pub const HORIZON: f64 = 6000.0;
 /// A pair's residual against the fit counts up to this many times its spread.
 pub const CLIP: f64 = 3.0;
 /// The samples between the pairs of the long fit, the one the reckoning test's allowance
-/// is sized by ([`RateCheck::long_bound`]): 5 s at 20 Hz, five times the judging fit's 1 s, so that a
-/// pair spans five times the motion and the fit's standard error is about a fifth over
-/// the same trusted samples.
+/// is sized by ([`RateCheck::long_bound`]): 5 s at 20 Hz, five times the judging fit's
+/// 1 s, so that a pair spans five times the motion and the fit's standard error is about a
+/// fifth over the same trusted samples.
 pub const LONG_PAIR: usize = 100;
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -78,7 +78,8 @@ impl RateCheck {
 
     /// Adds the pair of samples `n` and `2n` back in `h` (`rate_gain`: signal units per unit
     /// of the rate and sample) when the gate with the rate trusted every sample between
-    /// them, its residual clipped at [`CLIP`] times √2·`sigma`; then judges.
+    /// them, its residual clipped at [`CLIP`] times √2·`sigma`, and the long fit's pair
+    /// [`LONG_PAIR`] and twice that back likewise; then judges on the first.
     pub fn update(&mut self, h: &History, n: usize, rate_gain: f64, sigma: f64, tolerance: f64) {
         if self.miscalibrated || !sigma.is_finite() {
             return;
