@@ -1,7 +1,8 @@
-//! `cargo xtask campaign [--smoke | --held-out] [--out DIR] [--threads N] [--set NAME=VALUE]... [--oracle
-//! N,N,... [--oracle-hop H] [--oracle-lookahead L]
+//! `cargo xtask campaign [--smoke | --held-out] [--out DIR] [--threads N] [--set NAME=VALUE]...
+//! [--plant-set NAME=VALUE]... [--noise-std M] [--oracle N,N,... [--oracle-hop H] [--oracle-lookahead L]
 //! [--oracle-judge output|deviation]]`: runs the no-harm campaign
-//! (`fdi-campaign`; `--set` gives FdiMitigation a parameter value; `--oracle` runs every
+//! (`fdi-campaign`; `--set` gives FdiMitigation a parameter value; `--noise-std` sets every
+//! run's position-sensor noise, the twins' included; `--oracle` runs every
 //! mitigated run as the per-hop oracle over those `forecaster` values), writes `DIR/attacked.csv`, `DIR/clean.csv` and `DIR/summary.md`
 //! (default `DIR` = `out/campaign`, `out/campaign-smoke` or `out/campaign-held-out`) and
 //! prints the summary.
@@ -9,7 +10,7 @@
 //! setup and its mitigated run (the oracle's, with `--oracle`), sample by sample, with the attacked robot's deviation from
 //! its no-attack twin mitigated and unmitigated, as JSON (the fmpy cross-check reads it).
 //! `cargo xtask working-day [--hours H | --smoke] [--held-out] [--out DIR] [--threads N] [--set NAME=VALUE]...
-//! [--plant-set NAME=VALUE]...`: the patrol for H hours (default 8) on every link, without attack and with an
+//! [--plant-set NAME=VALUE]... [--noise-std M]`: the patrol for H hours (default 8) on every link, without attack and with an
 //! attack every 20 minutes (`fdi_campaign::day`); writes `DIR/episodes.csv`, `DIR/clean.csv` and `DIR/summary.md`
 //! (default `DIR` = `out/working-day`, `out/working-day-smoke` or `out/working-day-held-out`).
 
@@ -45,7 +46,7 @@ fn trace(index: usize, path: &Path, scope: Scope, options: &Options) -> Result<(
         .ok_or_else(|| format!("Expected a case index < {}, got {index}", all.len()))?;
     let (setup, unmitigated) = attacked_setups(case, options);
     let robot = setup.link.attacked_robot();
-    let twin = run(&twin_setup(&case.route, case.seed))?;
+    let twin = run(&twin_setup(&case.route, case.seed, options.noise_std()))?;
     let t = options.simulate(&setup, &twin)?.0;
     let plain = run(&unmitigated)?;
     let doc = serde_json::json!({
@@ -128,6 +129,11 @@ pub struct Settings {
     /// NAME=VALUE (repeatable; e.g. odometry_scale=0.98).
     #[arg(long = "plant-set", value_name = "NAME=VALUE", value_parser = parse_setting)]
     plant_set: Vec<(String, Value)>,
+    /// The position sensors' noise [m] in every run, the no-attack twins' included
+    /// (default 0.02, the campaign's): how the defaults fare on a quieter or a noisier
+    /// sensor.
+    #[arg(long = "noise-std", value_name = "M")]
+    noise_std: Option<f64>,
 }
 
 impl Settings {
@@ -140,6 +146,7 @@ impl Settings {
         for (name, value) in self.plant_set {
             options.plant.push((Box::leak(name.into_boxed_str()), value));
         }
+        options.sensor_noise = self.noise_std;
         self.threads
             .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()))
     }

@@ -211,7 +211,7 @@ pub fn main(out: &Path, threads: usize) -> Result<(), String> {
     debug_assert_eq!(cases.len(), 4 * 3 * attacks().len() * TIMINGS.len());
     let attacked: Vec<Result<Trace, String>> = fdi_campaign::parallel(&cases, threads, |c| {
         run(&Setup {
-            plant: fdi_campaign::plant_parameters(&c.route, c.seed),
+            plant: fdi_campaign::plant_parameters(&c.route, c.seed, matrix::NOISE_STD),
             link: c.link.link,
             attack: vec![attack_parameters(c)],
             mitigation: None,

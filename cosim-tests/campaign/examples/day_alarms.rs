@@ -4,7 +4,7 @@
 //!
 //! `cargo run --release -p fdi-campaign --example day_alarms -- [LINK 0-3] [SEED] [HOURS] [NAME=VALUE ...]`
 //! (default: link 0, the leader's sensor with odometry; seed 1; 8 h; FdiMitigation
-//! parameters after those).
+//! parameters after those, RobotFormation's as `plant.NAME=VALUE`, e.g. `plant.noise_std=0.001`).
 
 use fdi_campaign::cosim::{run, Setup, Value, STEP};
 use fdi_campaign::day::{day_plant, LAP};
@@ -17,18 +17,22 @@ fn main() {
     let seed: i32 = args.get(1).map_or(1, |a| a.parse().expect("a seed"));
     let hours: f64 = args.get(2).map_or(8.0, |a| a.parse().expect("hours"));
     let mut mitigation = mitigation_parameters(&link);
+    let mut plant = day_plant(seed, hours, fdi_campaign::matrix::NOISE_STD);
     for kv in args.iter().skip(3) {
         let (name, value) = kv.split_once('=').expect("NAME=VALUE");
         let value = value
             .parse::<i32>()
             .map(Value::Int)
             .unwrap_or_else(|_| Value::Real(value.parse().expect("a number")));
-        mitigation.push((Box::leak(name.to_string().into_boxed_str()), value));
+        match name.strip_prefix("plant.") {
+            Some(name) => plant.push((Box::leak(name.to_string().into_boxed_str()), value)),
+            None => mitigation.push((Box::leak(name.to_string().into_boxed_str()), value)),
+        }
     }
     let setup = Setup {
         link: link.link,
         mitigation: Some(mitigation),
-        ..Setup::plant_only(day_plant(seed, hours), hours * 3600.0)
+        ..Setup::plant_only(plant, hours * 3600.0)
     };
     let t = run(&setup).expect("the day runs");
     println!("{} seed {seed}, {hours} h: alarm episodes without attack", link.name);

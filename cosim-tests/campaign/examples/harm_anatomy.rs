@@ -31,7 +31,7 @@ fn main() {
     let scope = if held_out { Scope::HeldOut } else { Scope::Full };
     let case = cases(scope).into_iter().nth(n).expect("a case of the matrix");
     let robot = case.link.link.attacked_robot();
-    let twin = run(&twin_setup(&case.route, case.seed)).expect("the twin");
+    let twin = run(&twin_setup(&case.route, case.seed, fdi_campaign::matrix::NOISE_STD)).expect("the twin");
     let (mitigated, unmitigated) = attacked_setups(&case, &Options::default());
     let (m, u) = (
         run(&mitigated).expect("mitigated"),

@@ -13,7 +13,7 @@
 //! never clears, a drift, a handed-over rate) shows in the windows after it.
 
 use crate::cosim::{run, Setup, Trace, Value, STEP};
-use crate::matrix::{attacks, Attack, LinkCase, LINKS, NOISE_STD};
+use crate::matrix::{attacks, Attack, LinkCase, LINKS};
 use crate::metrics::{attack_figures, clean_figures, AttackFigures, CleanFigures};
 use crate::{mitigation_parameters, parallel, Options};
 
@@ -80,9 +80,9 @@ pub fn schedule(hours: f64) -> Vec<Episode> {
 }
 
 /// The patrol for `hours` (laps enough to be still under way at the end).
-pub fn day_plant(seed: i32, hours: f64) -> Vec<(&'static str, Value)> {
+pub fn day_plant(seed: i32, hours: f64, noise_std: f64) -> Vec<(&'static str, Value)> {
     vec![
-        ("noise_std", Value::Real(NOISE_STD)),
+        ("noise_std", Value::Real(noise_std)),
         ("seed", Value::Int(seed)),
         ("sample_period", Value::Real(SAMPLE_PERIOD)),
         ("route", Value::Int(4)),
@@ -169,7 +169,7 @@ pub fn working_day(
     options: &Options,
 ) -> Result<Vec<(DayCase, DayFigures)>, String> {
     let plan = schedule(hours);
-    let twin_of = |seed: i32| Setup::plant_only(day_plant(seed, hours), hours * 3600.0);
+    let twin_of = |seed: i32| Setup::plant_only(day_plant(seed, hours, options.noise_std()), hours * 3600.0);
     let twins: Vec<Trace> = parallel(seeds, threads, |&s| run(&twin_of(s)))
         .into_iter()
         .collect::<Result<_, _>>()?;
@@ -181,7 +181,7 @@ pub fn working_day(
     let figures = parallel(&cases, threads, |c| -> Result<DayFigures, String> {
         let twin = &twins[seeds.iter().position(|&s| s == c.seed).expect("a seed of the day")];
         let robot = c.link.link.attacked_robot();
-        let mut plant = day_plant(c.seed, hours);
+        let mut plant = day_plant(c.seed, hours, options.noise_std());
         plant.extend(options.plant.iter().copied());
         let mut mitigation = mitigation_parameters(&c.link);
         mitigation.extend(options.mitigation.iter().copied());
@@ -224,6 +224,7 @@ pub fn working_day(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::matrix::NOISE_STD;
 
     #[test]
     fn a_days_episodes_are_spaced_cover_the_day_and_cycle_through_the_attacks() {
@@ -240,7 +241,7 @@ mod tests {
         assert_eq!(names[..22], attacks().iter().map(|a| a.name).collect::<Vec<_>>()[..]);
         assert!(plan.iter().all(|e| e.t_stop.is_finite()));
         // The patrol is still under way at the end of the day.
-        let laps = match day_plant(1, 8.0)[4] {
+        let laps = match day_plant(1, 8.0, NOISE_STD)[4] {
             (_, Value::Int(n)) => n as f64,
             _ => unreachable!(),
         };

@@ -28,10 +28,11 @@ use cosim::{run, run_oracle, Choice, Oracle, Setup, Trace, Value};
 use matrix::{Case, LinkCase, Route, Scope};
 use metrics::{attack_figures, clean_figures, AttackFigures, CleanFigures};
 
-/// The plant of a route and seed, with the campaign's sensor noise.
-pub fn plant_parameters(route: &Route, seed: i32) -> Vec<(&'static str, Value)> {
+/// The plant of a route and seed, with position-sensor noise `noise_std` [m] (the
+/// campaign's is [`matrix::NOISE_STD`]).
+pub fn plant_parameters(route: &Route, seed: i32, noise_std: f64) -> Vec<(&'static str, Value)> {
     let mut p = vec![
-        ("noise_std", Value::Real(matrix::NOISE_STD)),
+        ("noise_std", Value::Real(noise_std)),
         ("seed", Value::Int(seed)),
         ("sample_period", Value::Real(cosim::STEP)),
     ];
@@ -59,6 +60,11 @@ pub struct Options {
     /// twins keep the plain plant: a parameter that changes the true motion itself would
     /// change what the deviation is measured against.
     pub plant: Vec<(&'static str, Value)>,
+    /// The position sensors' noise [m] in every run, the no-attack twins' and the
+    /// noise-free references' included (None: [`matrix::NOISE_STD`]); unlike `plant`, it
+    /// changes what the deviation is measured against, so that the twin's sensors are as
+    /// noisy as the attacked run's.
+    pub sensor_noise: Option<f64>,
     /// The learned models' folder given to FdiMitigation (see [`cosim::Setup::models`]).
     pub models: Option<std::path::PathBuf>,
     /// Every run with the mitigation as the per-hop oracle over these forecasters instead
@@ -67,6 +73,11 @@ pub struct Options {
 }
 
 impl Options {
+    /// The position sensors' noise of every run [m].
+    pub fn noise_std(&self) -> f64 {
+        self.sensor_noise.unwrap_or(matrix::NOISE_STD)
+    }
+
     /// Whether a learned forecaster is set (`forecaster` ≠ 0): those read the signal only,
     /// so the links with odometry are left out of the matrix.
     pub fn learned(&self) -> bool {
@@ -107,7 +118,7 @@ fn with_options(mut p: Vec<(&'static str, Value)>, options: &Options) -> Vec<(&'
 
 /// The setups of an attacked case: (mitigated, unmitigated).
 pub fn attacked_setups(case: &Case, options: &Options) -> (Setup, Setup) {
-    let mut plant = plant_parameters(&case.route, case.seed);
+    let mut plant = plant_parameters(&case.route, case.seed, options.noise_std());
     plant.extend(options.plant.iter().copied());
     let base = Setup {
         plant,
@@ -125,30 +136,31 @@ pub fn attacked_setups(case: &Case, options: &Options) -> (Setup, Setup) {
     (base, unmitigated)
 }
 
-pub fn twin_setup(route: &Route, seed: i32) -> Setup {
-    Setup::plant_only(plant_parameters(route, seed), route.duration)
+/// The no-attack run without anything in the links (`noise_std`: the sensors' noise [m]).
+pub fn twin_setup(route: &Route, seed: i32, noise_std: f64) -> Setup {
+    Setup::plant_only(plant_parameters(route, seed, noise_std), route.duration)
 }
 
 pub fn clean_setup(route: &Route, link: &LinkCase, seed: i32, options: &Options) -> Setup {
-    let mut plant = plant_parameters(route, seed);
+    let mut plant = plant_parameters(route, seed, options.noise_std());
     plant.extend(options.plant.iter().copied());
     Setup {
         plant,
         mitigation: Some(with_options(mitigation_parameters(link), options)),
         models: options.models.clone(),
         link: link.link,
-        ..twin_setup(route, seed)
+        ..twin_setup(route, seed, options.noise_std())
     }
 }
 
 /// The no-attack run with the link carrying the sending robot's true position: how far a
 /// noise-free sensor in this link alone takes the robot from its twin (an output that
 /// removes an attack exactly, and the measurement's noise with it, lands there, not on 0).
-pub fn noise_free_setup(route: &Route, link: &LinkCase, seed: i32) -> Setup {
+pub fn noise_free_setup(route: &Route, link: &LinkCase, seed: i32, noise_std: f64) -> Setup {
     Setup {
         link: link.link,
         noise_free: true,
-        ..twin_setup(route, seed)
+        ..twin_setup(route, seed, noise_std)
     }
 }
 
@@ -220,9 +232,11 @@ pub fn campaign(scope: Scope, threads: usize, options: &Options) -> Result<Resul
         .into_iter()
         .flat_map(|r| matrix::seeds(scope).into_iter().map(move |s| (r, s)))
         .collect();
-    let twins: Vec<Trace> = parallel(&twin_keys, threads, |(r, s)| run(&twin_setup(r, *s)))
-        .into_iter()
-        .collect::<Result<_, _>>()?;
+    let twins: Vec<Trace> = parallel(&twin_keys, threads, |(r, s)| {
+        run(&twin_setup(r, *s, options.noise_std()))
+    })
+    .into_iter()
+    .collect::<Result<_, _>>()?;
     let twin: HashMap<(i32, i32), &Trace> = twin_keys
         .iter()
         .zip(&twins)
@@ -260,7 +274,7 @@ pub fn campaign(scope: Scope, threads: usize, options: &Options) -> Result<Resul
         |c| -> Result<(CleanFigures, Vec<Choice>), String> {
             let twin = twin[&(c.route.preset, c.seed)];
             let (m, choices) = options.simulate(&clean_setup(&c.route, &c.link, c.seed, options), twin)?;
-            let noise_free = run(&noise_free_setup(&c.route, &c.link, c.seed))?;
+            let noise_free = run(&noise_free_setup(&c.route, &c.link, c.seed, options.noise_std()))?;
             let figures = clean_figures(&m, &noise_free, twin, c.link.link.attacked_robot());
             Ok((figures, choices))
         },
@@ -315,9 +329,38 @@ mod tests {
         let (m, u) = attacked_setups(case, &options);
         assert!(has(&m) && has(&u));
         assert!(has(&clean_setup(&case.route, &case.link, case.seed, &options)));
-        assert!(!has(&twin_setup(&case.route, case.seed)));
-        assert!(!has(&noise_free_setup(&case.route, &case.link, case.seed)));
+        assert!(!has(&twin_setup(&case.route, case.seed, matrix::NOISE_STD)));
+        assert!(!has(&noise_free_setup(
+            &case.route,
+            &case.link,
+            case.seed,
+            matrix::NOISE_STD
+        )));
         let (m, _) = attacked_setups(case, &Options::default());
         assert!(!has(&m));
+    }
+
+    #[test]
+    fn a_sensor_noise_reaches_every_run_the_twins_included() {
+        let options = Options {
+            sensor_noise: Some(0.003),
+            ..Options::default()
+        };
+        let case = &matrix::cases(Scope::Smoke)[0];
+        // The last setting of a name is the one the run gets.
+        let noise = |s: &Setup| s.plant.iter().rev().find(|(n, _)| *n == "noise_std").map(|&(_, v)| v);
+        let (m, u) = attacked_setups(case, &options);
+        let n = options.noise_std();
+        for s in [
+            &m,
+            &u,
+            &clean_setup(&case.route, &case.link, case.seed, &options),
+            &twin_setup(&case.route, case.seed, n),
+            &noise_free_setup(&case.route, &case.link, case.seed, n),
+        ] {
+            assert_eq!(noise(s), Some(Value::Real(0.003)));
+        }
+        let (m, _) = attacked_setups(case, &Options::default());
+        assert_eq!(noise(&m), Some(Value::Real(matrix::NOISE_STD)));
     }
 }
