@@ -1,7 +1,9 @@
 //! The online mitigator on synthetic signals: no drift without attack, detection, leak
 //! replacement, re-synchronisation, NaN handling, determinism and state round trips.
 
-use fdi_pipeline::estimator::{ArConfig, DegradedPolicy, LevelShift, Mitigator, MitigatorConfig, Mode, Status};
+use fdi_pipeline::estimator::{
+    ArConfig, DegradedPolicy, Evaluation, LevelShift, Mitigator, MitigatorConfig, Mode, Status,
+};
 use fdi_rng::SplitMix64;
 
 /// Seeded test noise: the project's SplitMix64, Box–Muller (the streams the measured
@@ -910,4 +912,89 @@ fn with_the_rate_the_gain_band_keeps_a_miscalibrated_dead_reckoning_no_worse_tha
         .is_err(),
         "gain_band beyond 0.5 is refused"
     );
+}
+
+/// A campaign trace's attacked measurements (`pipeline/tests/fixtures/`, the command that
+/// wrote it in its first line) through a signal-only mitigator with the defaults: per
+/// sample, the genuine measurement and the evaluation.
+fn replay_fixture(name: &str) -> Vec<(f64, Evaluation)> {
+    let path = format!("{}/tests/fixtures/{name}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    let mut m = Mitigator::new(MitigatorConfig::default()).unwrap();
+    text.lines()
+        .skip(2)
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().expect("a number")).collect();
+            (v[1], m.step(v[2], 0.0))
+        })
+        .collect()
+}
+
+/// Alarm episodes (runs of alarmed samples) in `alarm`.
+fn episodes(alarm: &[bool]) -> usize {
+    alarm.windows(2).filter(|w| w[1] && !w[0]).count() + usize::from(alarm.first() == Some(&true))
+}
+
+#[test]
+fn on_a_quiet_sensor_a_corner_is_one_level_shift_not_a_train_of_alarms() {
+    // Noise 3 mm, the patrol's leader leaving its corner at 125 s: its x speeds up from
+    // rest to 0.5 m/s within 0.4 s, far beyond what σ̂ allows the forecaster, so the alarm
+    // is raised and the jump accepted as a level shift (its samples pass). The line
+    // through the samples since the shift carries the new velocity on, where the
+    // forecaster, fitted on the window before, did not, and raised the alarm again every
+    // third sample.
+    let run = replay_fixture("quiet_sensor_corner.csv");
+    for (k, (y, e)) in run.iter().enumerate() {
+        assert_eq!(e.output, *y, "without attack every sample passes ({k})");
+    }
+    let n = episodes(&run.iter().map(|(_, e)| e.alarm).collect::<Vec<_>>());
+    assert!(n <= MAX_EPISODES_AT_A_CORNER, "{n} alarm episodes");
+}
+
+/// Measured 1 (before the line since the shift: 4).
+const MAX_EPISODES_AT_A_CORNER: usize = 1;
+
+#[test]
+fn on_a_quiet_sensor_the_end_of_a_short_bias_the_loop_reacted_to_is_followed() {
+    // Noise 3 mm, a 1 m bias on the leader's own sensor from 3 s to 3.5 s: the leader
+    // answered its start by speeding up from 0.48 to 1.2 m/s at once, which raised alarm
+    // after alarm; the bias's end fell inside one, the free run went on at the old velocity
+    // for the 2 s of `max_mitigation`, and the output ended 2.4 m off the measurement
+    // (in the loop, 1.4 m of harm). Now the change of velocity is one level shift, and the
+    // bias's end a jump of its own, accepted as one as well.
+    let run = replay_fixture("quiet_sensor_short_bias.csv");
+    let worst = run
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| *k as f64 * TS >= 3.6)
+        .map(|(_, (y, e))| (e.output - y).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        worst <= AFTER_A_SHORT_BIAS,
+        "output off the measurement by {worst} m after the bias"
+    );
+}
+
+/// The largest |output − genuine measurement| from 3.6 s on [m]: measured 0 (before the
+/// line since the shift: 2.4).
+const AFTER_A_SHORT_BIAS: f64 = 0.01;
+
+#[test]
+fn a_level_shift_taken_from_noise_does_not_widen_the_gate() {
+    // Noise of 0.5 m from 300 s on a standing robot (the patrol's corner, held-out seed 4):
+    // its first three samples (−0.28, −0.31, −0.16 m) look like a level shift and are
+    // accepted as one. Their line, taken for the plant's new motion, would have let the next
+    // noise sample (10 σ̂ off the forecast) pass as trusted and the alarm come three samples
+    // later from a history that held more of the noise (0.068 m of harm in the loop). The
+    // samples lie off their line by up to 2.2 σ̂, more than a plant's do, so the line is not
+    // a hypothesis and the alarm comes at once, as before it existed.
+    let alarms: Vec<bool> = replay_fixture("noise_taken_for_a_shift.csv")
+        .iter()
+        .map(|(_, e)| e.alarm)
+        .collect();
+    // The fixture starts at 290 s: index 200 is 300.00 s.
+    assert!(!alarms[..200].iter().any(|&a| a), "no alarm before the noise");
+    // 300.00 and 300.05 s: the jump and its pending sample; 300.10 s: accepted as a shift;
+    // 300.15 s: the alarm again.
+    assert_eq!(&alarms[200..204], &[true, true, false, true]);
 }

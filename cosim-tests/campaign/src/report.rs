@@ -210,6 +210,33 @@ pub fn summary(r: &Results) -> String {
             over.len(),
         );
     }
+    // The largest deviation over the run does not show an alarm that outlasts the attack
+    // for good: the robot may stay off its twin after the attack by as much as at its worst.
+    let stuck: Vec<_> = r
+        .attacked
+        .iter()
+        .filter(|(c, m)| c.t_stop() < c.route.duration && m.time_to_clear.is_nan())
+        .collect();
+    if !stuck.is_empty() {
+        let _ = writeln!(
+            s,
+            "
+{} attacked runs whose attack ended within the run were still in alarm when it ended (the worst time to clear above leaves them out):",
+            stuck.len()
+        );
+        for (c, m) in stuck {
+            let _ = writeln!(
+                s,
+                "- {} / {} / {} / {} / seed {}: largest |y_corrected − y| outside the attack {:.3} m",
+                c.route.name,
+                c.link.name,
+                c.attack.name,
+                c.timing.name(),
+                c.seed,
+                m.max_error_outside
+            );
+        }
+    }
     s
 }
 
