@@ -152,6 +152,14 @@ impl Settings {
     }
 }
 
+/// The summary's first line where `--noise-std` set the sensors' noise (none otherwise, so
+/// that the default summary reads as before).
+fn noise_line(options: &Options) -> String {
+    options.sensor_noise.map_or_else(String::new, |m| {
+        format!("Position sensors' noise: {m} m (`--noise-std`), the twins' included.\n\n")
+    })
+}
+
 /// `NAME=VALUE`: an integer, a boolean or a real, by how VALUE reads.
 fn parse_setting(kv: &str) -> Result<(String, Value), String> {
     let (name, value) = kv.split_once('=').ok_or("expected NAME=VALUE")?;
@@ -210,7 +218,7 @@ pub fn main(args: CampaignArgs, root: &Path) -> Result<(), String> {
     let elapsed = start.elapsed().as_secs_f64();
     write(&out.join("attacked.csv"), &report::attacked_csv(&results))?;
     write(&out.join("clean.csv"), &report::clean_csv(&results))?;
-    let summary = report::summary(&results);
+    let summary = noise_line(&options) + &report::summary(&results);
     write(&out.join("summary.md"), &summary)?;
     println!("{summary}");
     if !results.oracle_choices.is_empty() {
@@ -277,7 +285,7 @@ pub fn day_main(args: DayArgs, root: &Path) -> Result<(), String> {
     let elapsed = start.elapsed().as_secs_f64();
     write(&out.join("episodes.csv"), &report::day_episodes_csv(&plan, &results))?;
     write(&out.join("clean.csv"), &report::day_clean_csv(hours, &results))?;
-    let summary = report::day_summary(hours, &plan, &results);
+    let summary = noise_line(&options) + &report::day_summary(hours, &plan, &results);
     write(&out.join("summary.md"), &summary)?;
     println!("{summary}");
     println!(
