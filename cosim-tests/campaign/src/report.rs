@@ -220,8 +220,7 @@ pub fn summary(r: &Results) -> String {
     if !stuck.is_empty() {
         let _ = writeln!(
             s,
-            "
-{} attacked runs whose attack ended within the run were still in alarm when it ended (the worst time to clear above leaves them out):",
+            "\n{} attacked runs whose attack ended within the run were still in alarm when it ended (the worst time to clear above leaves them out):",
             stuck.len()
         );
         for (c, m) in stuck {

@@ -997,8 +997,8 @@ impl Mitigator {
             return None;
         }
         let (mean_z, slope) = self.fitted_line(0, n);
-        // The samples must lie on it as a plant's would: a shift taken from noise or a
-        // chirp's flank gives a line its next samples miss.
+        // The samples must lie on it as a plant's would: noise or a chirp's flank taken for
+        // a shift leaves them farther off.
         let mid = (n - 1) as f64 / 2.0;
         let tolerance = LINE_FIT * self.sigma();
         let on_line = (0..n).all(|b| (self.history.get(b).z - (mean_z + slope * (mid - b as f64))).abs() <= tolerance);
