@@ -19,7 +19,7 @@ use std::time::Instant;
 
 use fdi_campaign::cosim::{deviation, run, Judge, Oracle, Value};
 use fdi_campaign::day::{schedule, working_day};
-use fdi_campaign::matrix::{cases, Scope, HELD_OUT_SEEDS, SEEDS};
+use fdi_campaign::matrix::{self, cases, Scope, HELD_OUT_SEEDS, SEEDS};
 use fdi_campaign::{attacked_setups, campaign, report, twin_setup, Options};
 
 fn write(path: &Path, text: &str) -> Result<(), String> {
@@ -74,12 +74,17 @@ fn trace(index: usize, path: &Path, scope: Scope, options: &Options) -> Result<(
 #[derive(clap::Args)]
 pub struct CampaignArgs {
     /// The smoke subset (two routes, one seed) instead of the full matrix.
-    #[arg(long, conflicts_with = "held_out")]
+    #[arg(long, conflicts_with_all = ["held_out", "drawn_routes"])]
     smoke: bool,
     /// The full matrix on the held-out noise seeds 4, 5, 6 instead of 1, 2, 3 (the
     /// defaults were chosen on the latter; default out/campaign-held-out).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "drawn_routes")]
     held_out: bool,
+    /// The full matrix on 8 routes drawn at random (the same every time: 4-8 legs of
+    /// 3-15 m at 0.3-1.5 m/s, turns up to 150°, dwells) instead of the five presets, on
+    /// which the defaults were chosen (default out/campaign-drawn-routes).
+    #[arg(long)]
+    drawn_routes: bool,
     /// Output folder (default out/campaign, or out/campaign-smoke).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -89,7 +94,7 @@ pub struct CampaignArgs {
     #[arg(long, num_args = 2, value_names = ["N", "FILE"])]
     trace: Option<Vec<String>>,
     /// With --trace: N indexes the full matrix (out/campaign/attacked.csv rows), not the smoke subset
-    /// (with --held-out as well: the held-out matrix, out/campaign-held-out/attacked.csv rows).
+    /// (with --held-out or --drawn-routes as well: that matrix, its attacked.csv rows).
     #[arg(long)]
     full: bool,
     /// The learned models' folder (selection.json and its ONNX files), as the FMU's
@@ -193,23 +198,26 @@ pub fn main(args: CampaignArgs, root: &Path) -> Result<(), String> {
         let n = trace_args[0]
             .parse()
             .map_err(|e| format!("--trace needs a case number, got {:?}: {e}", trace_args[0]))?;
-        let scope = match (args.full, args.held_out) {
-            (_, true) => Scope::HeldOut,
-            (true, false) => Scope::Full,
-            (false, false) => Scope::Smoke,
+        let scope = match (args.full, args.held_out, args.drawn_routes) {
+            (_, true, _) => Scope::HeldOut,
+            (_, _, true) => Scope::DrawnRoutes,
+            (true, false, false) => Scope::Full,
+            (false, false, false) => Scope::Smoke,
         };
         return trace(n, Path::new(&trace_args[1]), scope, &options);
     }
-    let (scope, name) = match (args.smoke, args.held_out) {
-        (true, _) => (Scope::Smoke, "smoke"),
-        (false, true) => (Scope::HeldOut, "held-out"),
-        (false, false) => (Scope::Full, "full"),
+    let (scope, name) = match (args.smoke, args.held_out, args.drawn_routes) {
+        (true, _, _) => (Scope::Smoke, "smoke"),
+        (false, true, _) => (Scope::HeldOut, "held-out"),
+        (false, false, true) => (Scope::DrawnRoutes, "drawn routes"),
+        (false, false, false) => (Scope::Full, "full"),
     };
     let out = args.out.unwrap_or_else(|| {
         root.join(match scope {
             Scope::Smoke => "out/campaign-smoke",
             Scope::HeldOut => "out/campaign-held-out",
             Scope::Full => "out/campaign",
+            Scope::DrawnRoutes => "out/campaign-drawn-routes",
         })
     });
     std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
@@ -218,7 +226,16 @@ pub fn main(args: CampaignArgs, root: &Path) -> Result<(), String> {
     let elapsed = start.elapsed().as_secs_f64();
     write(&out.join("attacked.csv"), &report::attacked_csv(&results))?;
     write(&out.join("clean.csv"), &report::clean_csv(&results))?;
-    let summary = noise_line(&options) + &report::summary(&results);
+    let routes_line = if scope == Scope::DrawnRoutes {
+        write(&out.join("routes.csv"), &report::routes_csv(&matrix::routes(scope)))?;
+        format!(
+            "Routes: the {} drawn at random (`--drawn-routes`, the same in every run; `routes.csv` lists their waypoints), not the five presets.\n\n",
+            fdi_campaign::drawn::COUNT
+        )
+    } else {
+        String::new()
+    };
+    let summary = routes_line + &noise_line(&options) + &report::summary(&results);
     write(&out.join("summary.md"), &summary)?;
     println!("{summary}");
     if !results.oracle_choices.is_empty() {

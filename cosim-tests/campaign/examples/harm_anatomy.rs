@@ -2,8 +2,8 @@
 //! unmitigated against its no-attack twin, and how much the unmitigated run's largest
 //! deviation moves when its measurement is nudged for one sample.
 //!
-//! `cargo run --release -p fdi-campaign --example harm_anatomy -- N [--held-out] [NUDGE_M] [EVERY_S]`
-//! runs case N of the full (or held-out) matrix (the rows of `out/campaign/attacked.csv`)
+//! `cargo run --release -p fdi-campaign --example harm_anatomy -- N [--held-out | --drawn-routes] [NUDGE_M] [EVERY_S]`
+//! runs case N of the full (or held-out, or drawn routes') matrix (the rows of `out/campaign/attacked.csv`)
 //! and prints, every second from the attack's start, the deviation from the twin (x, y)
 //! of both runs and the status of the mitigation; then the unmitigated run again with a
 //! one-sample bias of ±NUDGE_M (default 0.001 m) added after the attack at every EVERY_S
@@ -24,11 +24,19 @@ fn largest(t: &Trace, twin: &Trace, robot: usize) -> (f64, usize) {
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let held_out = args.iter().any(|a| a == "--held-out");
-    let rest: Vec<&String> = args.iter().filter(|a| *a != "--held-out").collect();
+    let drawn = args.iter().any(|a| a == "--drawn-routes");
+    let rest: Vec<&String> = args
+        .iter()
+        .filter(|a| *a != "--held-out" && *a != "--drawn-routes")
+        .collect();
     let n: usize = rest.first().expect("a case number").parse().expect("a case number");
     let nudge: f64 = rest.get(1).map_or(0.001, |a| a.parse().expect("a nudge in m"));
     let every: f64 = rest.get(2).map_or(0.5, |a| a.parse().expect("seconds between nudges"));
-    let scope = if held_out { Scope::HeldOut } else { Scope::Full };
+    let scope = match (held_out, drawn) {
+        (true, _) => Scope::HeldOut,
+        (false, true) => Scope::DrawnRoutes,
+        (false, false) => Scope::Full,
+    };
     let case = cases(scope).into_iter().nth(n).expect("a case of the matrix");
     let robot = case.link.link.attacked_robot();
     let twin = run(&twin_setup(&case.route, case.seed, fdi_campaign::matrix::NOISE_STD)).expect("the twin");

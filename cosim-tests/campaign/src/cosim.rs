@@ -13,7 +13,7 @@ use std::sync::{Arc, Mutex};
 use fdi_mitigation::FdiMitigation;
 use fdi_models::filter::Models;
 use fmi_export::{Experiment, FmuModel, InstantiateContext, Log, VarType};
-use plant::robot_formation::{link_vr, links, output_vr, N};
+use plant::robot_formation::{link_vr, links, output_vr, LeaderReference, N};
 use plant::{AttackSource, RobotFormation};
 
 pub const STEP: f64 = 0.05;
@@ -360,6 +360,20 @@ pub fn run(setup: &Setup) -> Result<Trace, String> {
         l.step(k, &mut tr)?;
     }
     Ok(tr)
+}
+
+/// The leader's reference at every communication point of a run of the plant alone with
+/// these parameters, for `stop_time` seconds.
+pub fn leader_references(plant: Vec<(&'static str, Value)>, stop_time: f64) -> Result<Vec<LeaderReference>, String> {
+    let setup = Setup::plant_only(plant, stop_time);
+    let mut l = Loop::new(&setup)?;
+    let mut tr = Trace::default();
+    let mut out = Vec::with_capacity(steps(&setup));
+    for k in 0..steps(&setup) {
+        out.push(l.plant.model.leader_reference_now());
+        l.step(k, &mut tr)?;
+    }
+    Ok(out)
 }
 
 fn steps(setup: &Setup) -> usize {

@@ -15,6 +15,7 @@
 
 pub mod cosim;
 pub mod day;
+pub mod drawn;
 pub mod matrix;
 pub mod metrics;
 pub mod report;
@@ -36,9 +37,7 @@ pub fn plant_parameters(route: &Route, seed: i32, noise_std: f64) -> Vec<(&'stat
         ("seed", Value::Int(seed)),
         ("sample_period", Value::Real(cosim::STEP)),
     ];
-    if route.preset != 0 {
-        p.push(("route", Value::Int(route.preset)));
-    }
+    p.extend(drawn::route_parameters(route));
     p
 }
 
@@ -237,10 +236,10 @@ pub fn campaign(scope: Scope, threads: usize, options: &Options) -> Result<Resul
     })
     .into_iter()
     .collect::<Result<_, _>>()?;
-    let twin: HashMap<(i32, i32), &Trace> = twin_keys
+    let twin: HashMap<(&str, i32), &Trace> = twin_keys
         .iter()
         .zip(&twins)
-        .map(|((r, s), t)| ((r.preset, *s), t))
+        .map(|((r, s), t)| ((r.name, *s), t))
         .collect();
     let cases: Vec<Case> = matrix::cases(scope)
         .into_iter()
@@ -251,7 +250,7 @@ pub fn campaign(scope: Scope, threads: usize, options: &Options) -> Result<Resul
         threads,
         |case| -> Result<(AttackFigures, Vec<Choice>), String> {
             let (m, u) = attacked_setups(case, options);
-            let twin = twin[&(case.route.preset, case.seed)];
+            let twin = twin[&(case.route.name, case.seed)];
             let ((m, choices), u) = (options.simulate(&m, twin)?, run(&u)?);
             let figures = attack_figures(
                 &m,
@@ -272,7 +271,7 @@ pub fn campaign(scope: Scope, threads: usize, options: &Options) -> Result<Resul
         &clean_list,
         threads,
         |c| -> Result<(CleanFigures, Vec<Choice>), String> {
-            let twin = twin[&(c.route.preset, c.seed)];
+            let twin = twin[&(c.route.name, c.seed)];
             let (m, choices) = options.simulate(&clean_setup(&c.route, &c.link, c.seed, options), twin)?;
             let noise_free = run(&noise_free_setup(&c.route, &c.link, c.seed, options.noise_std()))?;
             let figures = clean_figures(&m, &noise_free, twin, c.link.link.attacked_robot());

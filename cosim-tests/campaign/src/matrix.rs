@@ -2,8 +2,9 @@
 
 use crate::cosim::{Link, Value};
 
-/// A route preset of RobotFormation (`route` parameter), with the run length that covers
-/// it to its final stop and a maneuver instant at which some attacks start.
+/// A route of RobotFormation (a preset of its `route` parameter, or the custom route with
+/// its waypoints), with the run length that covers it to its final stop and a maneuver
+/// instant at which some attacks start.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Route {
     pub name: &'static str,
@@ -11,6 +12,9 @@ pub struct Route {
     pub duration: f64,
     /// An instant just before a maneuver of the route (a stop, a turn, a speed change).
     pub maneuver: f64,
+    /// The custom route's (`preset` 5) waypoints `[x, y, speed, dwell]` after the start,
+    /// absolute, from the start at [`crate::drawn::START`] (empty for the presets).
+    pub waypoints: &'static [[f64; 4]],
 }
 
 pub const ROUTES: [Route; 5] = [
@@ -19,30 +23,35 @@ pub const ROUTES: [Route; 5] = [
         preset: 0,
         duration: 90.0,
         maneuver: 74.0,
+        waypoints: &[],
     },
     Route {
         name: "stop_and_dwell",
         preset: 1,
         duration: 110.0,
         maneuver: 20.0,
+        waypoints: &[],
     },
     Route {
         name: "turns",
         preset: 2,
         duration: 90.0,
         maneuver: 20.0,
+        waypoints: &[],
     },
     Route {
         name: "speed_changes",
         preset: 3,
         duration: 95.0,
         maneuver: 20.0,
+        waypoints: &[],
     },
     Route {
         name: "patrol",
         preset: 4,
         duration: 650.0,
         maneuver: 300.0,
+        waypoints: &[],
     },
 ];
 
@@ -216,18 +225,23 @@ pub enum Scope {
     /// The full matrix on [`HELD_OUT_SEEDS`]: whether what was chosen on [`SEEDS`] holds
     /// on noise it was not chosen on.
     HeldOut,
+    /// The full matrix on routes drawn at random ([`crate::drawn`]) instead of the five
+    /// presets, on [`SEEDS`]: whether what was chosen on the presets holds on other
+    /// geometry, speeds and dwells.
+    DrawnRoutes,
 }
 
 pub fn routes(scope: Scope) -> Vec<Route> {
     match scope {
         Scope::Full | Scope::HeldOut => ROUTES.to_vec(),
         Scope::Smoke => vec![ROUTES[0], ROUTES[1]],
+        Scope::DrawnRoutes => crate::drawn::routes().to_vec(),
     }
 }
 
 pub fn seeds(scope: Scope) -> Vec<i32> {
     match scope {
-        Scope::Full => SEEDS.to_vec(),
+        Scope::Full | Scope::DrawnRoutes => SEEDS.to_vec(),
         Scope::Smoke => vec![SEEDS[0]],
         Scope::HeldOut => HELD_OUT_SEEDS.to_vec(),
     }

@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 
 use crate::day::{DayCase, DayFigures, Episode};
-use crate::matrix::{attacks, Class, LINKS};
+use crate::matrix::{attacks, Class, Route, LINKS};
 use crate::metrics::AttackFigures;
 use crate::metrics::{NOISE_FREE_MARGIN, ODOMETRY_TARGET};
 use crate::Results;
@@ -14,6 +14,29 @@ fn f(x: f64) -> String {
     } else {
         format!("{x:.4}")
     }
+}
+
+/// One row per waypoint of the routes that have them (the custom route's): the route's
+/// run length and maneuver instant, then the waypoint, absolute.
+pub fn routes_csv(routes: &[Route]) -> String {
+    let mut s = String::from("route,duration,maneuver,waypoint,x,y,speed,dwell\n");
+    for r in routes {
+        for (k, w) in r.waypoints.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "{},{},{},{},{:.3},{:.3},{:.3},{:.3}",
+                r.name,
+                r.duration,
+                r.maneuver,
+                k + 1,
+                w[0],
+                w[1],
+                w[2],
+                w[3]
+            );
+        }
+    }
+    s
 }
 
 /// One row per attacked run.
