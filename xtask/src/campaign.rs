@@ -1,11 +1,12 @@
-//! `cargo xtask campaign [--smoke | --held-out] [--out DIR] [--threads N] [--set NAME=VALUE]...
+//! `cargo xtask campaign [--smoke] [--held-out | --drawn-routes] [--out DIR] [--threads N] [--set NAME=VALUE]...
 //! [--plant-set NAME=VALUE]... [--noise-std M] [--oracle N,N,... [--oracle-hop H] [--oracle-lookahead L]
 //! [--oracle-judge output|deviation]]`: runs the no-harm campaign
 //! (`fdi-campaign`; `--set` gives FdiMitigation a parameter value; `--noise-std` sets every
 //! run's position-sensor noise, the twins' included; `--oracle` runs every
 //! mitigated run as the per-hop oracle over those `forecaster` values), writes `DIR/attacked.csv`, `DIR/clean.csv` and `DIR/summary.md`
-//! (default `DIR` = `out/campaign`, `out/campaign-smoke` or `out/campaign-held-out`) and
-//! prints the summary.
+//! (default `DIR` = `out/campaign`, `out/campaign-smoke`, `out/campaign-held-out`,
+//! `out/campaign-drawn-routes` or `out/campaign-drawn-smoke`; on drawn routes `DIR/routes.csv`
+//! too) and prints the summary.
 //! `cargo xtask campaign --trace N FILE [--full] [--set NAME=VALUE]... [--oracle ...]` writes smoke (or full-campaign) case N's
 //! setup and its mitigated run (the oracle's, with `--oracle`), sample by sample, with the attacked robot's deviation from
 //! its no-attack twin mitigated and unmitigated, as JSON (the fmpy cross-check reads it).
@@ -73,8 +74,9 @@ fn trace(index: usize, path: &Path, scope: Scope, options: &Options) -> Result<(
 /// `cargo xtask campaign`: the no-harm campaign, or one case of it traced.
 #[derive(clap::Args)]
 pub struct CampaignArgs {
-    /// The smoke subset (two routes, one seed) instead of the full matrix.
-    #[arg(long, conflicts_with_all = ["held_out", "drawn_routes"])]
+    /// The smoke subset (two routes, one seed) instead of the full matrix (with
+    /// --drawn-routes: two of the drawn routes, default out/campaign-drawn-smoke).
+    #[arg(long, conflicts_with = "held_out")]
     smoke: bool,
     /// The full matrix on the held-out noise seeds 4, 5, 6 instead of 1, 2, 3 (the
     /// defaults were chosen on the latter; default out/campaign-held-out).
@@ -94,7 +96,8 @@ pub struct CampaignArgs {
     #[arg(long, num_args = 2, value_names = ["N", "FILE"])]
     trace: Option<Vec<String>>,
     /// With --trace: N indexes the full matrix (out/campaign/attacked.csv rows), not the smoke subset
-    /// (with --held-out or --drawn-routes as well: that matrix, its attacked.csv rows).
+    /// (with --held-out or --drawn-routes as well: that matrix, its attacked.csv rows; --drawn-routes
+    /// without --full: the drawn routes' smoke subset).
     #[arg(long)]
     full: bool,
     /// The learned models' folder (selection.json and its ONNX files), as the FMU's
@@ -200,14 +203,16 @@ pub fn main(args: CampaignArgs, root: &Path) -> Result<(), String> {
             .map_err(|e| format!("--trace needs a case number, got {:?}: {e}", trace_args[0]))?;
         let scope = match (args.full, args.held_out, args.drawn_routes) {
             (_, true, _) => Scope::HeldOut,
-            (_, _, true) => Scope::DrawnRoutes,
+            (true, _, true) => Scope::DrawnRoutes,
+            (false, _, true) => Scope::DrawnSmoke,
             (true, false, false) => Scope::Full,
             (false, false, false) => Scope::Smoke,
         };
         return trace(n, Path::new(&trace_args[1]), scope, &options);
     }
     let (scope, name) = match (args.smoke, args.held_out, args.drawn_routes) {
-        (true, _, _) => (Scope::Smoke, "smoke"),
+        (true, _, true) => (Scope::DrawnSmoke, "drawn routes, smoke"),
+        (true, _, false) => (Scope::Smoke, "smoke"),
         (false, true, _) => (Scope::HeldOut, "held-out"),
         (false, false, true) => (Scope::DrawnRoutes, "drawn routes"),
         (false, false, false) => (Scope::Full, "full"),
@@ -218,6 +223,7 @@ pub fn main(args: CampaignArgs, root: &Path) -> Result<(), String> {
             Scope::HeldOut => "out/campaign-held-out",
             Scope::Full => "out/campaign",
             Scope::DrawnRoutes => "out/campaign-drawn-routes",
+            Scope::DrawnSmoke => "out/campaign-drawn-smoke",
         })
     });
     std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
@@ -226,11 +232,11 @@ pub fn main(args: CampaignArgs, root: &Path) -> Result<(), String> {
     let elapsed = start.elapsed().as_secs_f64();
     write(&out.join("attacked.csv"), &report::attacked_csv(&results))?;
     write(&out.join("clean.csv"), &report::clean_csv(&results))?;
-    let routes_line = if scope == Scope::DrawnRoutes {
+    let routes_line = if matches!(scope, Scope::DrawnRoutes | Scope::DrawnSmoke) {
         write(&out.join("routes.csv"), &report::routes_csv(&matrix::routes(scope)))?;
         format!(
-            "Routes: the {} drawn at random (`--drawn-routes`, the same in every run; `routes.csv` lists their waypoints), not the five presets.\n\n",
-            fdi_campaign::drawn::COUNT
+            "Routes: {} of those drawn at random (`--drawn-routes`, the same in every run; `routes.csv` lists their waypoints), not the five presets.\n\n",
+            matrix::routes(scope).len()
         )
     } else {
         String::new()

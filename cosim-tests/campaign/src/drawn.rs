@@ -21,6 +21,9 @@ const SEED: u64 = 20_261_224;
 /// Where every drawn route starts (`start_x`, `start_y`, set explicitly; RobotFormation's
 /// defaults, where the followers' formation starts around).
 pub const START: [f64; 2] = [40.0, 45.0];
+/// The drawn routes of the test suite's subset ([`Scope::DrawnSmoke`](crate::matrix::Scope::DrawnSmoke)):
+/// drawn 5 and drawn 8, whose first legs (1.16 and 1.44 m/s) the robots still speed up on at 3 s.
+pub const SMOKE: [usize; 2] = [4, 7];
 const NAMES: [&str; COUNT] = [
     "drawn 1", "drawn 2", "drawn 3", "drawn 4", "drawn 5", "drawn 6", "drawn 7", "drawn 8",
 ];

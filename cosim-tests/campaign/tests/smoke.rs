@@ -1,9 +1,12 @@
 //! The smoke subset of the no-harm campaign (two routes, four links, every attack, one
 //! seed): the product's requirements, and every figure against the committed reference
-//! figures under the named tolerances of `fdi_campaign::tolerance`.
+//! figures under the named tolerances of `fdi_campaign::tolerance`; the same for two of the
+//! drawn routes.
 //!
 //! Reference: `cargo xtask campaign --smoke --out cosim-tests/campaign/reference`; the
-//! working day's: `cargo xtask working-day --smoke --out cosim-tests/campaign/reference/day`.
+//! drawn routes': `cargo xtask campaign --smoke --drawn-routes --out
+//! cosim-tests/campaign/reference/drawn`; the working day's: `cargo xtask working-day
+//! --smoke --out cosim-tests/campaign/reference/day`.
 
 use std::collections::HashMap;
 use std::sync::OnceLock;
@@ -16,6 +19,13 @@ use fdi_campaign::{campaign, report, Options, Results};
 fn results() -> &'static Results {
     static R: OnceLock<Results> = OnceLock::new();
     R.get_or_init(|| campaign(Scope::Smoke, 2, &Options::default()).expect("the smoke campaign runs"))
+}
+
+/// The drawn routes' smoke subset (drawn 5 and drawn 8, seed 1).
+/// Reference: `cargo xtask campaign --smoke --drawn-routes --out cosim-tests/campaign/reference/drawn`.
+fn drawn() -> &'static Results {
+    static R: OnceLock<Results> = OnceLock::new();
+    R.get_or_init(|| campaign(Scope::DrawnSmoke, 2, &Options::default()).expect("the drawn smoke campaign runs"))
 }
 
 /// Rows of a CSV as maps from column name to text.
@@ -84,14 +94,26 @@ fn key(row: &HashMap<String, String>) -> String {
 
 #[test]
 fn harm_only_where_the_reference_admits_it() {
-    // The reference records the runs that fall short of no harm (README, "No harm"); a
-    // change that makes any other run worse than without mitigation fails here.
-    let admitted: Vec<String> = reference("attacked.csv")
+    harm_only_where_admitted(results(), "attacked.csv", 20);
+}
+
+#[test]
+fn on_drawn_routes_harm_only_where_the_reference_admits_it() {
+    // These two routes hold most of the drawn routes' harm (README, "Drawn routes"): 16 of
+    // the subset's 352 runs.
+    harm_only_where_admitted(drawn(), "drawn/attacked.csv", 20);
+}
+
+/// The reference records the runs that fall short of no harm (README, "No harm"); a change
+/// that makes any other run worse than without mitigation fails here, and so does harm in
+/// more than one run in `one_in`.
+fn harm_only_where_admitted(r: &Results, reference_csv: &str, one_in: usize) {
+    let admitted: Vec<String> = reference(reference_csv)
         .iter()
         .filter(|r| r["no_harm"] == "false")
         .map(key)
         .collect();
-    let harmful: Vec<String> = rows(&report::attacked_csv(results()))
+    let harmful: Vec<String> = rows(&report::attacked_csv(r))
         .iter()
         .filter(|r| r["no_harm"] == "false")
         .map(|r| format!("{} (harm {} m)", key(r), r["harm"]))
@@ -102,14 +124,23 @@ fn harm_only_where_the_reference_admits_it() {
         .collect();
     assert!(new.is_empty(), "harm in runs the reference has none:\n{new:#?}");
     assert!(
-        admitted.len() * 20 <= results().attacked.len(),
-        "more than 5 % of the runs do harm: {admitted:#?}"
+        admitted.len() * one_in <= r.attacked.len(),
+        "harm in more than one run in {one_in}: {admitted:#?}"
     );
 }
 
 #[test]
 fn without_attack_the_output_stays_the_measurement() {
-    for (c, m) in &results().clean {
+    output_stays_the_measurement(results());
+}
+
+#[test]
+fn on_drawn_routes_without_attack_the_output_stays_the_measurement() {
+    output_stays_the_measurement(drawn());
+}
+
+fn output_stays_the_measurement(r: &Results) {
+    for (c, m) in &r.clean {
         let what = format!("{} / {}", c.route.name, c.link.name);
         assert!(
             m.max_correction <= 0.1,
@@ -153,10 +184,19 @@ fn with_odometry_abrupt_attacks_stay_within_five_centimetres() {
 
 #[test]
 fn figures_are_no_worse_than_the_reference() {
-    let r = results();
+    no_worse_than_reference(results(), "");
+}
+
+#[test]
+fn on_drawn_routes_figures_are_no_worse_than_the_reference() {
+    no_worse_than_reference(drawn(), "drawn/");
+}
+
+/// Every figure of `r` against the reference in `reference/{dir}`.
+fn no_worse_than_reference(r: &Results, dir: &str) {
     let mut worse = regressions(
         &report::attacked_csv(r),
-        &reference("attacked.csv"),
+        &reference(&format!("{dir}attacked.csv")),
         &["route", "link", "attack", "timing", "seed"],
         &[
             ("max_mitigated", FLOOR_M),
@@ -168,7 +208,7 @@ fn figures_are_no_worse_than_the_reference() {
     );
     worse.extend(regressions(
         &report::clean_csv(r),
-        &reference("clean.csv"),
+        &reference(&format!("{dir}clean.csv")),
         &["route", "link", "seed"],
         &[
             ("max_deviation", FLOOR_M),
@@ -178,7 +218,7 @@ fn figures_are_no_worse_than_the_reference() {
         ],
     ));
     // Detection delay of the abrupt attacks (the subtle ones may go unseen).
-    let reference_rows = reference("attacked.csv");
+    let reference_rows = reference(&format!("{dir}attacked.csv"));
     for ((c, m), row) in r.attacked.iter().zip(&reference_rows) {
         if c.attack.class == Class::Abrupt && !no_worse(m.detection_delay, num(row, "detection_delay"), FLOOR_S) {
             worse.push(format!(
