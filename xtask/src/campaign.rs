@@ -235,7 +235,7 @@ pub fn main(args: CampaignArgs, root: &Path) -> Result<(), String> {
     let routes_line = if matches!(scope, Scope::DrawnRoutes | Scope::DrawnSmoke) {
         write(&out.join("routes.csv"), &report::routes_csv(&matrix::routes(scope)))?;
         format!(
-            "Routes: {} of those drawn at random (`--drawn-routes`, the same in every run; `routes.csv` lists their waypoints), not the five presets.\n\n",
+            "Routes: {} drawn at random (`--drawn-routes`, the same in every run; `routes.csv` lists their waypoints), not the five presets.\n\n",
             matrix::routes(scope).len()
         )
     } else {
