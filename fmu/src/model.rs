@@ -68,6 +68,7 @@ pub mod vr {
     pub const RATE_TOLERANCE: u32 = 27;
     pub const RECKON_TEST_HORIZON: u32 = 28;
     pub const GAIN_BAND: u32 = 29;
+    pub const FOLLOW_AT_PLANT_PACE: u32 = 38;
     pub const Y_MEASURED: u32 = 20;
     pub const AUX_RATE: u32 = 21;
     pub const Y_CORRECTED: u32 = 30;
@@ -252,6 +253,7 @@ impl FmuModel for FdiMitigation {
             Variable::integer_parameter("degraded_policy", vr::DEGRADED_POLICY, 0, "What the output does once an alarm outlasted max_mitigation: 0 = pass the measurement through (as without mitigation), 1 = hold the last output").integer_range(Some(0), Some(1)),
             Variable::real_parameter("rate_limit", vr::RATE_LIMIT, d.rate_limit, "", "Signal only: the largest rate (per second) the plant can give the measured quantity; an increment beyond it cannot end an alarm. Default: the robots' speed bound wheel_radius*wheel_speed_max = 2 m/s. 0 = no bound").real_range(Some(0.0), None),
             Variable::real_parameter("accel_limit", vr::ACCEL_LIMIT, d.accel_limit, "", "Signal only: the acceleration (per second squared) the plausibility envelope allows the measured quantity beyond its motion before an alarm; in alarm the output is kept no farther from any value in the envelope than the measurement is (a measurement inside it passes, an attack larger than it is removed). 0 = no envelope (the output is the free run)").real_range(Some(0.0), None),
+            Variable::boolean_parameter("follow_at_plant_pace", vr::FOLLOW_AT_PLANT_PACE, d.follow_at_plant_pace, "Signal only, with the envelope: in alarm the envelope judges the measurement as followed no faster than the plant can move (between standing and the free run's speed, widened by accel_limit times the time since the alarm and by the noise of one increment), so that the output moves no faster than the plant could and an attack's fast swings reach it only at that pace; false = the measurement itself (README, \"Followed at the plant's pace\")"),
             Variable::integer_parameter("trend_window", vr::TREND_WINDOW, d.trend_window as i32, "Signal only: trusted samples whose straight-line slope a free run extrapolates").integer_range(Some(2), Some(100_000)),
             Variable::integer_parameter("level_shift", vr::LEVEL_SHIFT, 0, "Signal only, a jump after which the measurement moves as before: 0 = accept it once the two samples after the jump move as the plant can (the jump's sample and the next pass meanwhile: the end of an undetected ramp is taken at once, so nothing is made worse than without mitigation; a bias passes), 1 = remove it until the measurement returns (biases removed; the end of an undetected ramp is held off too, which makes that run worse)").integer_range(Some(0), Some(1)),
             Variable::integer_parameter("warmup", vr::WARMUP, d.warmup as i32, "Samples before the detector may act").integer_range(Some(0), Some(100_000)),
@@ -461,12 +463,16 @@ impl FmuModel for FdiMitigation {
     fn get_boolean(&self, r: u32) -> bool {
         match r {
             vr::USE_AUX_RATE => self.cfg.use_aux_rate,
+            vr::FOLLOW_AT_PLANT_PACE => self.cfg.follow_at_plant_pace,
             _ => self.current.alarm,
         }
     }
 
-    fn set_boolean(&mut self, _r: u32, x: bool) -> Result<(), ModelError> {
-        self.cfg.use_aux_rate = x;
+    fn set_boolean(&mut self, r: u32, x: bool) -> Result<(), ModelError> {
+        match r {
+            vr::FOLLOW_AT_PLANT_PACE => self.cfg.follow_at_plant_pace = x,
+            _ => self.cfg.use_aux_rate = x,
+        }
         Ok(())
     }
 

@@ -79,8 +79,10 @@ pub struct CampaignArgs {
     #[arg(long, conflicts_with = "held_out")]
     smoke: bool,
     /// The full matrix on the held-out noise seeds 4, 5, 6 instead of 1, 2, 3 (the
-    /// defaults were chosen on the latter; default out/campaign-held-out).
-    #[arg(long, conflicts_with = "drawn_routes")]
+    /// defaults were chosen on the latter; default out/campaign-held-out); with
+    /// --drawn-routes, on 8 routes of a second draw, on seeds 1, 2, 3 (default
+    /// out/campaign-drawn-held-out).
+    #[arg(long)]
     held_out: bool,
     /// The full matrix on 8 routes drawn at random (the same every time: 4-8 legs of
     /// 3-15 m at 0.3-1.5 m/s, turns up to 150°, dwells) instead of the five presets, on
@@ -202,7 +204,8 @@ pub fn main(args: CampaignArgs, root: &Path) -> Result<(), String> {
             .parse()
             .map_err(|e| format!("--trace needs a case number, got {:?}: {e}", trace_args[0]))?;
         let scope = match (args.full, args.held_out, args.drawn_routes) {
-            (_, true, _) => Scope::HeldOut,
+            (_, true, true) => Scope::DrawnHeldOut,
+            (_, true, false) => Scope::HeldOut,
             (true, _, true) => Scope::DrawnRoutes,
             (false, _, true) => Scope::DrawnSmoke,
             (true, false, false) => Scope::Full,
@@ -213,7 +216,8 @@ pub fn main(args: CampaignArgs, root: &Path) -> Result<(), String> {
     let (scope, name) = match (args.smoke, args.held_out, args.drawn_routes) {
         (true, _, true) => (Scope::DrawnSmoke, "drawn routes, smoke"),
         (true, _, false) => (Scope::Smoke, "smoke"),
-        (false, true, _) => (Scope::HeldOut, "held-out"),
+        (false, true, true) => (Scope::DrawnHeldOut, "drawn routes, held out"),
+        (false, true, false) => (Scope::HeldOut, "held-out"),
         (false, false, true) => (Scope::DrawnRoutes, "drawn routes"),
         (false, false, false) => (Scope::Full, "full"),
     };
@@ -224,6 +228,7 @@ pub fn main(args: CampaignArgs, root: &Path) -> Result<(), String> {
             Scope::Full => "out/campaign",
             Scope::DrawnRoutes => "out/campaign-drawn-routes",
             Scope::DrawnSmoke => "out/campaign-drawn-smoke",
+            Scope::DrawnHeldOut => "out/campaign-drawn-held-out",
         })
     });
     std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
@@ -232,10 +237,15 @@ pub fn main(args: CampaignArgs, root: &Path) -> Result<(), String> {
     let elapsed = start.elapsed().as_secs_f64();
     write(&out.join("attacked.csv"), &report::attacked_csv(&results))?;
     write(&out.join("clean.csv"), &report::clean_csv(&results))?;
-    let routes_line = if matches!(scope, Scope::DrawnRoutes | Scope::DrawnSmoke) {
+    let routes_line = if matches!(scope, Scope::DrawnRoutes | Scope::DrawnSmoke | Scope::DrawnHeldOut) {
         write(&out.join("routes.csv"), &report::routes_csv(&matrix::routes(scope)))?;
+        let draw = if scope == Scope::DrawnHeldOut {
+            "`--drawn-routes --held-out`: the held-out draw, which no setting was chosen on"
+        } else {
+            "`--drawn-routes`"
+        };
         format!(
-            "Routes: {} drawn at random (`--drawn-routes`, the same in every run; `routes.csv` lists their waypoints), not the five presets.\n\n",
+            "Routes: {} drawn at random ({draw}; the same in every run; `routes.csv` lists their waypoints), not the five presets.\n\n",
             matrix::routes(scope).len()
         )
     } else {

@@ -33,7 +33,8 @@ fn main() {
     let nudge: f64 = rest.get(1).map_or(0.001, |a| a.parse().expect("a nudge in m"));
     let every: f64 = rest.get(2).map_or(0.5, |a| a.parse().expect("seconds between nudges"));
     let scope = match (held_out, drawn) {
-        (true, _) => Scope::HeldOut,
+        (true, true) => Scope::DrawnHeldOut,
+        (true, false) => Scope::HeldOut,
         (false, true) => Scope::DrawnRoutes,
         (false, false) => Scope::Full,
     };

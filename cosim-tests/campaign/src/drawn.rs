@@ -18,6 +18,9 @@ use crate::matrix::{Route, NOISE_STD};
 pub const COUNT: usize = 8;
 /// The draw's seed: route k comes from stream k of it.
 const SEED: u64 = 20_261_224;
+/// The held-out draw's seed ([`Scope::DrawnHeldOut`](crate::matrix::Scope::DrawnHeldOut)):
+/// routes no setting was chosen on, drawn as the others are.
+const HELD_OUT_SEED: u64 = 777;
 /// Where every drawn route starts (`start_x`, `start_y`, set explicitly; RobotFormation's
 /// defaults, where the followers' formation starts around).
 pub const START: [f64; 2] = [40.0, 45.0];
@@ -26,6 +29,16 @@ pub const START: [f64; 2] = [40.0, 45.0];
 pub const SMOKE: [usize; 2] = [4, 7];
 const NAMES: [&str; COUNT] = [
     "drawn 1", "drawn 2", "drawn 3", "drawn 4", "drawn 5", "drawn 6", "drawn 7", "drawn 8",
+];
+const HELD_OUT_NAMES: [&str; COUNT] = [
+    "redrawn 1",
+    "redrawn 2",
+    "redrawn 3",
+    "redrawn 4",
+    "redrawn 5",
+    "redrawn 6",
+    "redrawn 7",
+    "redrawn 8",
 ];
 
 /// Legs per route (at most the custom route's waypoints), a leg's length [m] and speed
@@ -80,7 +93,12 @@ pub fn route_parameters(route: &Route) -> Vec<(&'static str, Value)> {
 
 /// Route `k`'s waypoints `[x, y, speed, dwell]`, absolute.
 pub fn draw(k: usize) -> Vec<[f64; 4]> {
-    let mut rng = Rng::new(stream_seed(SEED, k as u64));
+    draw_from(SEED, k)
+}
+
+/// Route `k` of the draw with `seed`.
+fn draw_from(seed: u64, k: usize) -> Vec<[f64; 4]> {
+    let mut rng = Rng::new(stream_seed(seed, k as u64));
     let legs = rng.integer(LEGS.0, LEGS.1);
     let mut heading = rng.uniform(-PI, PI);
     let mut at = START;
@@ -151,16 +169,24 @@ pub fn timed(name: &'static str, waypoints: &'static [[f64; 4]]) -> Result<Route
 /// live as long as it does).
 pub fn routes() -> &'static [Route] {
     static ROUTES: OnceLock<Vec<Route>> = OnceLock::new();
-    ROUTES.get_or_init(|| {
-        NAMES
-            .iter()
-            .enumerate()
-            .map(|(k, &name)| {
-                let waypoints: &'static [[f64; 4]] = Box::leak(draw(k).into_boxed_slice());
-                timed(name, waypoints).unwrap_or_else(|e| panic!("a drawn route is timed: {e}"))
-            })
-            .collect()
-    })
+    ROUTES.get_or_init(|| timed_draw(SEED, &NAMES))
+}
+
+/// The [`COUNT`] routes of the held-out draw, timed as [`routes`] are.
+pub fn held_out_routes() -> &'static [Route] {
+    static ROUTES: OnceLock<Vec<Route>> = OnceLock::new();
+    ROUTES.get_or_init(|| timed_draw(HELD_OUT_SEED, &HELD_OUT_NAMES))
+}
+
+fn timed_draw(seed: u64, names: &[&'static str; COUNT]) -> Vec<Route> {
+    names
+        .iter()
+        .enumerate()
+        .map(|(k, &name)| {
+            let waypoints: &'static [[f64; 4]] = Box::leak(draw_from(seed, k).into_boxed_slice());
+            timed(name, waypoints).unwrap_or_else(|e| panic!("a drawn route is timed: {e}"))
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -184,11 +210,12 @@ mod tests {
             }
         }
         assert_ne!(draw(0), draw(1));
+        assert_ne!(draw(0), draw_from(HELD_OUT_SEED, 0));
     }
 
     #[test]
     fn a_drawn_route_runs_to_its_last_waypoint_and_stops_there_before_the_run_ends() {
-        for route in routes() {
+        for route in routes().iter().chain(held_out_routes()) {
             assert!(route.maneuver >= MANEUVER_AFTER - 1.0 && route.maneuver < route.duration - AFTER_STOP);
             let twin = run(&crate::twin_setup(route, 1, NOISE_STD)).expect("runs");
             let last = route.waypoints.last().expect("a waypoint");

@@ -229,6 +229,8 @@ pub enum Scope {
     /// presets, on [`SEEDS`]: whether what was chosen on the presets holds on other
     /// geometry, speeds and dwells.
     DrawnRoutes,
+    /// [`Scope::DrawnRoutes`] on a second draw of routes, which no setting was chosen on.
+    DrawnHeldOut,
     /// The test suite's subset of [`Scope::DrawnRoutes`]: the two drawn routes whose first
     /// leg is fast (drawn 5 and drawn 8, where the robots still speed up at 3 s), one seed.
     DrawnSmoke,
@@ -239,13 +241,14 @@ pub fn routes(scope: Scope) -> Vec<Route> {
         Scope::Full | Scope::HeldOut => ROUTES.to_vec(),
         Scope::Smoke => vec![ROUTES[0], ROUTES[1]],
         Scope::DrawnRoutes => crate::drawn::routes().to_vec(),
+        Scope::DrawnHeldOut => crate::drawn::held_out_routes().to_vec(),
         Scope::DrawnSmoke => crate::drawn::SMOKE.iter().map(|&k| crate::drawn::routes()[k]).collect(),
     }
 }
 
 pub fn seeds(scope: Scope) -> Vec<i32> {
     match scope {
-        Scope::Full | Scope::DrawnRoutes => SEEDS.to_vec(),
+        Scope::Full | Scope::DrawnRoutes | Scope::DrawnHeldOut => SEEDS.to_vec(),
         Scope::Smoke | Scope::DrawnSmoke => vec![SEEDS[0]],
         Scope::HeldOut => HELD_OUT_SEEDS.to_vec(),
     }

@@ -6,11 +6,15 @@
 //! Reference: `cargo xtask campaign --smoke --out cosim-tests/campaign/reference`; the
 //! drawn routes': `cargo xtask campaign --smoke --drawn-routes --out
 //! cosim-tests/campaign/reference/drawn`; the working day's: `cargo xtask working-day
-//! --smoke --out cosim-tests/campaign/reference/day`.
+//! --smoke --out cosim-tests/campaign/reference/day`; the drawn routes' followed at the
+//! plant's pace: `cargo xtask campaign --smoke --drawn-routes --set
+//! follow_at_plant_pace=true --set max_mitigation=5 --out
+//! cosim-tests/campaign/reference/paced`.
 
 use std::collections::HashMap;
 use std::sync::OnceLock;
 
+use fdi_campaign::cosim::Value;
 use fdi_campaign::day::{schedule, working_day, DayCase, DayFigures, Episode, SMOKE_HOURS};
 use fdi_campaign::matrix::{Class, Scope};
 use fdi_campaign::tolerance::{no_worse, FLOOR_M, FLOOR_S, FLOOR_SAMPLES};
@@ -26,6 +30,22 @@ fn results() -> &'static Results {
 fn drawn() -> &'static Results {
     static R: OnceLock<Results> = OnceLock::new();
     R.get_or_init(|| campaign(Scope::DrawnSmoke, 2, &Options::default()).expect("the drawn smoke campaign runs"))
+}
+
+/// The drawn routes' smoke subset with the envelope judging the measurement followed at
+/// the plant's pace, and its 5 s bound (README, "Followed at the plant's pace").
+fn paced() -> &'static Results {
+    static R: OnceLock<Results> = OnceLock::new();
+    R.get_or_init(|| {
+        let options = Options {
+            mitigation: vec![
+                ("follow_at_plant_pace", Value::Bool(true)),
+                ("max_mitigation", Value::Real(5.0)),
+            ],
+            ..Options::default()
+        };
+        campaign(Scope::DrawnSmoke, 2, &options).expect("the paced drawn smoke campaign runs")
+    })
 }
 
 /// Rows of a CSV as maps from column name to text.
@@ -127,6 +147,22 @@ fn harm_only_where_admitted(r: &Results, reference_csv: &str, one_in: usize) {
         admitted.len() * one_in <= r.attacked.len(),
         "harm in more than one run in {one_in}: {admitted:#?}"
     );
+}
+
+#[test]
+fn followed_at_the_plant_s_pace_harm_only_where_the_reference_admits_it() {
+    // 4 of the subset's 352 runs, where the defaults do harm in 16.
+    harm_only_where_admitted(paced(), "paced/attacked.csv", 80);
+}
+
+#[test]
+fn followed_at_the_plant_s_pace_figures_are_no_worse_than_the_reference() {
+    no_worse_than_reference(paced(), "paced/");
+}
+
+#[test]
+fn followed_at_the_plant_s_pace_without_attack_the_output_stays_the_measurement() {
+    output_stays_the_measurement(paced());
 }
 
 #[test]

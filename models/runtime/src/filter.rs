@@ -133,6 +133,9 @@ pub struct FilterConfig {
     pub rate_limit: f64,
     /// Per second squared.
     pub accel_limit: f64,
+    /// Signal only: the envelope judges the measurement as followed at the plant's pace
+    /// ([`MitigatorConfig::follow_at_plant_pace`]).
+    pub follow_at_plant_pace: bool,
     pub trend_window: usize,
     pub level_shift: LevelShift,
     pub warmup: usize,
@@ -172,6 +175,7 @@ impl Default for FilterConfig {
             degraded_policy: d.degraded_policy,
             rate_limit: d.rate_limit,
             accel_limit: d.accel_limit,
+            follow_at_plant_pace: d.follow_at_plant_pace,
             trend_window: d.trend_window,
             level_shift: d.level_shift,
             warmup: d.warmup,
@@ -232,6 +236,7 @@ impl FilterConfig {
             rate_limit: self.rate_limit,
             level_shift: self.level_shift,
             accel_limit: self.accel_limit,
+            follow_at_plant_pace: self.follow_at_plant_pace,
             reckon_horizon: self.samples_of(self.reckon_horizon),
             rate_tolerance: self.rate_tolerance,
             reckon_test_horizon: self.samples_of(self.reckon_test_horizon),

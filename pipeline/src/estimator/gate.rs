@@ -124,6 +124,17 @@ pub struct GateState {
     /// [`LevelShift`]: super::mitigator::LevelShift
     #[serde(default)]
     pub shift_pending: bool,
+    /// Signal only, in alarm, with `follow_at_plant_pace`: the measurement as followed no
+    /// faster than the plant can move ([`Mitigator::follow_at_plant_pace`]); None before the
+    /// first sample the envelope judged.
+    ///
+    /// [`Mitigator::follow_at_plant_pace`]: super::mitigator::Mitigator::follow_at_plant_pace
+    #[serde(default)]
+    pub paced: Option<f64>,
+    /// Signal only, in alarm, with `follow_at_plant_pace`: the wideband test held at a sample
+    /// of this alarm, so the alarm is taken as wideband to its end.
+    #[serde(default)]
+    pub wideband_held: bool,
 }
 
 impl GateState {

@@ -105,6 +105,15 @@ pub struct MitigatorConfig {
     /// true value than the measurement is, as long as the true value lies in the envelope
     /// ([`Mitigator::envelope`]). 0 = no envelope: the output is the free run.
     pub accel_limit: f64,
+    /// Signal only, with the envelope: in alarm the envelope judges the measurement as
+    /// followed no faster than the plant can move ([`Mitigator::follow_at_plant_pace`]), not
+    /// the measurement itself. The output then moves no faster than the plant could, and an
+    /// attack's fast swings (a chirp's) reach it only at that pace; judged as measured,
+    /// swings inside the envelope pass whole. Off by default: with `max_alarm` at 5 s it
+    /// halves the runs that do harm over the campaign's four sets of routes and seeds and
+    /// cuts the worst harm from 1.115 to 0.198 m, but adds runs on the leader's own sensor
+    /// (README, "Followed at the plant's pace").
+    pub follow_at_plant_pace: bool,
     /// With the rate: the time constant, in samples, of the long-horizon dead reckoning,
     /// the rate integrated and pulled towards trusted measurements by 1/horizon of the
     /// residual per sample (by 1/n for the n-th sample of the warm-up: a plain mean).
@@ -198,6 +207,7 @@ impl Default for MitigatorConfig {
             rate_limit: 2.0,
             level_shift: LevelShift::Accept,
             accel_limit: 0.5,
+            follow_at_plant_pace: false,
             reckon_horizon: 400,
             rate_tolerance: super::rate_check::TOLERANCE,
             reckon_test_horizon: 60,
@@ -501,13 +511,18 @@ impl Mitigator {
         })
     }
 
-    /// The configuration of the signal-only twin: this one without the rate.
+    /// The configuration of the signal-only twin: this one without the rate, and the
+    /// envelope judging the measurement itself, the rule the odometry link's figures were
+    /// reached with. (In a throwaway build whose twin followed at the plant's pace, four
+    /// odometry runs of the second draw with a 60 s ramp at the maneuver, where the rate's
+    /// check hands over to the twin, reached 0.18–0.21 m instead of 0.03–0.06 m.)
     fn signal_only_config(cfg: MitigatorConfig) -> MitigatorConfig {
         MitigatorConfig {
             ar: ArConfig {
                 use_aux: false,
                 ..cfg.ar
             },
+            follow_at_plant_pace: false,
             ..cfg
         }
     }
@@ -821,27 +836,68 @@ impl Mitigator {
         if e.status != Status::Mitigating || !y.is_finite() || !e.committed.is_nan() {
             return;
         }
-        let Some((lo, hi)) = self.envelope(&e.gate).or_else(|| self.gain_band(&e.gate, e.output)) else {
+        let envelope = self.envelope(&e.gate);
+        let Some((lo, hi)) = envelope.or_else(|| self.gain_band(&e.gate, e.output)) else {
             return;
         };
         let free = e.output;
-        let output = if e.gate.note_side(y > free) {
+        let paced = envelope.is_some() && self.cfg.follow_at_plant_pace;
+        // The measurement the envelope judges.
+        let m = if paced {
+            self.follow_at_plant_pace(&mut e.gate, y, lo, hi)
+        } else {
+            y
+        };
+        let mut wideband = e.gate.note_side(y > free);
+        if paced {
+            // Followed at the plant's pace, a noise attack becomes a slow error the plant
+            // does not filter out, and noise about a free run that drifts off the truth
+            // changes side less often than at 40 % of the samples: once wideband, the
+            // alarm stays so.
+            wideband |= e.gate.wideband_held;
+            e.gate.wideband_held = wideband;
+        }
+        let output = if wideband {
             // Symmetric about the free run, so that the noise's large samples are taken off
             // on both sides alike: the envelope itself reaches farther back (to "standing")
             // than ahead, and clamping into it left the noise a bias towards the anchor.
             // (The gain band is symmetric about the dead reckoning already.)
             let w = (hi - free).max(free - lo);
             y.clamp(free - w, free + w)
-        } else if y > hi {
-            free.clamp(lo.max(2.0 * hi - y), hi)
-        } else if y < lo {
-            free.clamp(lo, hi.min(2.0 * lo - y))
+        } else if m > hi {
+            free.clamp(lo.max(2.0 * hi - m), hi)
+        } else if m < lo {
+            free.clamp(lo, hi.min(2.0 * lo - m))
         } else {
-            y
+            m
         };
         e.committed = free;
         e.output = output;
         e.attack_estimate = y - output;
+    }
+
+    /// Signal only, in alarm: the measurement followed no faster than the plant can move.
+    /// From the value before (the free run's at the alarm's first judged sample) it moves
+    /// towards the measurement clamped into the envelope `[lo, hi]`, by at most what the
+    /// envelope's hypotheses allow per sample (between standing and the free run's slope,
+    /// widened by `accel_limit`·t·T_s, the change of speed since the anchor) and by
+    /// `clear_threshold`·√2·σ̂, the noise of one increment. A measurement that sweeps
+    /// faster than that (a chirp, whose swings reach meters within a second) is followed
+    /// only at that pace; one that moves as the plant can is followed exactly, once
+    /// reached. Stored in the gate for the next sample.
+    pub fn follow_at_plant_pace(&self, gate: &mut GateState, y: f64, lo: f64, hi: f64) -> f64 {
+        let before = gate.paced.unwrap_or_else(|| self.last_output());
+        let n = gate.anchor_lead + gate.alarm_len;
+        let t_s = self.cfg.ar.rate_gain;
+        let speed_up = self.cfg.accel_limit * n as f64 * t_s * t_s;
+        let noise = self.cfg.gate.clear * std::f64::consts::SQRT_2 * self.sigma();
+        let step = (y.clamp(lo, hi) - before).clamp(
+            gate.slope.min(0.0) - speed_up - noise,
+            gate.slope.max(0.0) + speed_up + noise,
+        );
+        let paced = before + step;
+        gate.paced = Some(paced);
+        paced
     }
 
     /// The rate a sample uses: `u` when the rate is used and `u` is finite and within
@@ -1668,6 +1724,7 @@ impl Mitigator {
                 g.near.neg,
                 g.anchor,
                 g.motion,
+                g.paced.unwrap_or(0.0),
                 s.near.motion,
                 s.near.var,
             ]
@@ -1834,8 +1891,18 @@ mod tests {
     /// each sample the envelope bounds, the measurement, the free run (what the history
     /// keeps), the output, the envelope and the gate's side counters.
     fn in_alarm(attack: impl Fn(usize) -> f64) -> Vec<(f64, f64, f64, (f64, f64), GateState)> {
+        in_alarm_with(false, attack)
+    }
+
+    /// [`in_alarm`], the envelope judging the measurement followed at the plant's pace or
+    /// the measurement itself.
+    fn in_alarm_with(
+        follow_at_plant_pace: bool,
+        attack: impl Fn(usize) -> f64,
+    ) -> Vec<(f64, f64, f64, (f64, f64), GateState)> {
         let cfg = MitigatorConfig {
             max_alarm: 0,
+            follow_at_plant_pace,
             ..MitigatorConfig::default()
         };
         let mut m = Mitigator::new(cfg).unwrap();
@@ -1921,11 +1988,56 @@ mod tests {
         assert!(mean.abs() <= WIDEBAND_MEAN_ERROR, "mean output error {mean}");
     }
 
+    /// A 0.5 Hz sine of 2 from sample 100, at 20 Hz: it changes side about once a second.
+    fn sine(k: usize) -> f64 {
+        2.0 * (std::f64::consts::TAU * 0.5 * 0.05 * (k - 100) as f64 + 0.3).sin()
+    }
+
+    /// The largest change of the output from one sample to the next while [`sine`] is in
+    /// alarm, followed at the plant's pace (measured 0.153 m: the envelope's hypotheses
+    /// and the noise of an increment) and judged as measured (0.378 m: the sine's own
+    /// steps pass inside the envelope; `cargo test -p fdi-pipeline --lib narrowband --
+    /// --nocapture` prints both).
+    const PACED_LARGEST_STEP: f64 = 0.153;
+    const MEASURED_LARGEST_STEP: f64 = 0.378;
+
+    fn largest_step(seen: &[(f64, f64, f64, (f64, f64), GateState)]) -> f64 {
+        seen.windows(2).map(|w| (w[1].2 - w[0].2).abs()).fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn a_narrowband_attack_followed_at_the_plant_s_pace_moves_the_output_no_faster_than_the_plant() {
+        let paced = in_alarm_with(true, sine);
+        let measured = in_alarm(sine);
+        assert!(paced.len() > 90 && measured.len() > 90);
+        let (p, m) = (largest_step(&paced), largest_step(&measured));
+        println!("largest output step in alarm: paced {p:.3}, as measured {m:.3}");
+        assert!((p - PACED_LARGEST_STEP).abs() <= 0.2 * PACED_LARGEST_STEP, "paced {p}");
+        assert!(
+            (m - MEASURED_LARGEST_STEP).abs() <= 0.2 * MEASURED_LARGEST_STEP,
+            "as measured {m}"
+        );
+        // The paced value moves by no more than the envelope's hypotheses and the noise of
+        // an increment allow.
+        let m = Mitigator::new(MitigatorConfig::default()).unwrap();
+        let cfg = m.config();
+        for w in paced.windows(2) {
+            let (g0, g1) = (w[0].4, w[1].4);
+            let step = g1.paced.unwrap() - g0.paced.unwrap();
+            let n = (g1.anchor_lead + g1.alarm_len) as f64;
+            let speed_up = cfg.accel_limit * n * cfg.ar.rate_gain * cfg.ar.rate_gain;
+            // σ̂ is at most a few centimetres on this line.
+            let noise = cfg.gate.clear * std::f64::consts::SQRT_2 * 0.05;
+            assert!(step <= g1.slope.max(0.0) + speed_up + noise + 1e-12, "step {step}");
+            assert!(step >= g1.slope.min(0.0) - speed_up - noise - 1e-12, "step {step}");
+        }
+    }
+
     #[test]
     fn a_narrowband_attack_is_taken_off_towards_the_free_run() {
-        // A 0.5 Hz sine of 2 changes side about once a second: beyond the envelope the
-        // output is the free run clamped into the range the measurement allows.
-        let seen = in_alarm(|k| 2.0 * (std::f64::consts::TAU * 0.5 * 0.05 * (k - 100) as f64 + 0.3).sin());
+        // Judged as measured: beyond the envelope the output is the free run clamped into
+        // the range the measurement allows.
+        let seen = in_alarm(sine);
         assert!(seen.len() > 90, "the attack holds the alarm ({} samples)", seen.len());
         let mut beyond = 0;
         for &(y, free, out, (lo, hi), g) in &seen {
