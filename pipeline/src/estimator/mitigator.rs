@@ -513,9 +513,9 @@ impl Mitigator {
 
     /// The configuration of the signal-only twin: this one without the rate, and the
     /// envelope judging the measurement itself, the rule the odometry link's figures were
-    /// reached with. (In a throwaway build whose twin followed at the plant's pace, four
-    /// odometry runs of the second draw with a 60 s ramp at the maneuver, where the rate's
-    /// check hands over to the twin, reached 0.18–0.21 m instead of 0.03–0.06 m.)
+    /// reached with. (In a throwaway build whose twin followed at the plant's pace too,
+    /// 60 s ramps at a maneuver on the odometry link, where the rate's check hands over to
+    /// the twin, went well over 0.05 m.)
     fn signal_only_config(cfg: MitigatorConfig) -> MitigatorConfig {
         MitigatorConfig {
             ar: ArConfig {
