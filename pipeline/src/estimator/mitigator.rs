@@ -109,7 +109,7 @@ pub struct MitigatorConfig {
     /// followed no faster than the plant can move ([`Mitigator::follow_at_plant_pace`]), not
     /// the measurement itself. The output then moves no faster than the plant could, and an
     /// attack's fast swings (a chirp's) reach it only at that pace; judged as measured,
-    /// swings inside the envelope pass whole. Off by default: with `max_alarm` at 5 s it
+    /// swings inside the envelope pass whole. Off by default: with the bound at 5 s it
     /// halves the runs that do harm over the campaign's four sets of routes and seeds and
     /// cuts the worst harm from 1.115 to 0.198 m, but adds runs on the leader's own sensor
     /// (README, "Followed at the plant's pace").
