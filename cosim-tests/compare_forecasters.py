@@ -40,7 +40,8 @@ NAMES = {0: "least_squares (line free run)", 1: "learned_stack (eq 3.13)", 2: "G
          4: "CNN-LSTM", 5: "ResNet-50-LSTM", 6: "Xception-LSTM", 7: "AR(p) on the window",
          8: "persistence", 9: "straight line of the newest 20 (base model alone)"}
 # The per-hop oracle: samples between two choices (the plant set's Stage I hop) and the
-# samples after the hop each candidate is also judged on (2 s, the default max_mitigation).
+# samples after the hop each candidate is also judged on (2 s, the default max_mitigation when the
+# forecasters were compared).
 ORACLE_HOP, ORACLE_LOOKAHEAD = 6, 40
 NUMBERS = {"gru": 2, "lstm": 3, "cnn_lstm": 4, "resnet50_lstm": 5, "xception_lstm": 6, "ar": 7, "persistence": 8,
            "line": 9}

@@ -23,7 +23,7 @@ from cosim.scenario import N, Setup, attacked_robot, deviation, run  # noqa: E40
 
 RAMP = {"kind": 2, "t_start": 3.0, "t_stop": 10.0}
 # The paper's straight line has no maneuver during the attack, so a free run may last the
-# whole 7 s chirp; the default bound (max_mitigation = 2 s) is chosen from the campaign.
+# whole 7 s chirp; the default bound (max_mitigation = 5 s) is chosen from the campaign.
 LONG_FREE_RUN = {"max_mitigation": 10.0}
 # The same without the plausibility envelope: the output is the free run itself, as the
 # paper's setting of a straight line with nothing maneuvering allows.

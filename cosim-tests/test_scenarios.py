@@ -12,7 +12,7 @@ from cosim.scenario import Setup, attacked_robot, deviation, formation_error, ru
 from tolerances import EXACT_M, no_worse
 
 T_STOP_ATTACK = 10.0
-# The free run bounded at 10 s instead of the default 2 s: on the paper's straight line
+# The free run bounded at 10 s instead of the default 5 s: on the paper's straight line
 # nothing maneuvers during the attack, so the whole chirp is mitigated.
 LONG_FREE_RUN = {"max_mitigation": 10.0}
 # The same without the plausibility envelope (the output is the free run itself).
@@ -23,11 +23,11 @@ REFERENCE = {
     (1, "attacked"): 1.359,
     (1, "mitigated"): 0.007,
     (1, "mitigated, long free run"): 0.007,
-    (1, "mitigated, signal only"): 1.029,
-    (1, "mitigated, signal only, long free run"): 0.926,
+    (1, "mitigated, signal only"): 0.598,
+    (1, "mitigated, signal only, long free run"): 0.598,
     (2, "attacked"): 1.410,
-    (2, "mitigated"): 0.655,
-    (2, "mitigated, long free run"): 0.636,
+    (2, "mitigated"): 0.420,
+    (2, "mitigated, long free run"): 0.306,
     (2, "mitigated, long free run, no envelope"): 0.042,
 }
 
@@ -76,7 +76,7 @@ def test_the_unmitigated_chirp_is_the_reference_chirp(runs, scenario):
 
 
 @pytest.mark.parametrize("scenario", [1, 2])
-def test_the_default_bound_lets_the_chirp_pass_after_two_seconds(runs, scenario):
+def test_the_default_bound_lets_the_chirp_pass_after_five_seconds(runs, scenario):
     r = runs[scenario, "mitigated"]
     status = r.link["status"]
     t = r.time
@@ -85,7 +85,7 @@ def test_the_default_bound_lets_the_chirp_pass_after_two_seconds(runs, scenario)
         assert not (status == 2).any()
         return
     degraded = t[status == 2]
-    assert degraded.size and abs(degraded[0] - 5.05) < 0.06, degraded[:3]
+    assert degraded.size and abs(degraded[0] - 8.05) < 0.06, degraded[:3]
     np.testing.assert_array_equal(r.link["y_corrected"][status == 2], r.link["y_attacked"][status == 2])
 
 

@@ -5,6 +5,7 @@ import os
 
 import numpy as np
 from fmpy.ssp.simulation import simulate_ssp
+from tolerances import no_worse
 
 
 def test_ssp_attack_then_mitigation(dist):
@@ -19,16 +20,18 @@ def test_ssp_attack_then_mitigation(dist):
     truth = 0.3 * (t - 0.1)  # the ramp as it arrives, two steps late
     # One more step of delay from AttackSource's output to FdiMitigation's.
     passed = np.roll(r["y_attacked"], 1)
-    # The default bound (max_mitigation = 2 s): the free run bounded by the plausibility
-    # envelope for 2 s, then the measurement passes (degraded) until the chirp ends. The
-    # chirp is outside the envelope for its first second (removed), and no output is ever
-    # farther from the truth than the measurement it replaces.
+    # The default bound (max_mitigation = 5 s): the free run bounded by the plausibility
+    # envelope for 5 s, the measurement followed no faster than the plant can move, then the
+    # measurement passes (degraded) until the chirp ends. The chirp is outside the envelope
+    # for its first second (removed); over the 5 s the output stays within 0.658 m of the
+    # truth (measured) while the measurement is up to 4 m off.
     removed = (t >= 3.2) & (t < 4.2)
     assert np.abs(r["y_corrected"][removed] - truth[removed]).max() < 0.05
-    mitigating = (t >= 3.2) & (t < 5.0)
-    error = np.abs(r["y_corrected"] - truth)[mitigating]
-    assert (error <= np.abs(passed - truth)[mitigating] + 1e-9).all()
-    degraded = (t >= 5.2) & (t < 10.0)
+    mitigating = (t >= 3.2) & (t < 8.0)
+    error = np.abs(r["y_corrected"] - truth)[mitigating].max()
+    assert np.abs(passed - truth)[mitigating].max() > 3.5
+    assert no_worse(error, 0.658), error
+    degraded = (t >= 8.2) & (t < 10.0)
     np.testing.assert_array_equal(r["y_corrected"][degraded], passed[degraded])
     late = t > 11.0
     assert not r["alarm"][late].any()

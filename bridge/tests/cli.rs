@@ -22,7 +22,7 @@ fn the_defaults_are_loopback_without_multicast_and_the_fmus_filter() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["zenoh"]["listen"]["endpoints"][0], "tcp/127.0.0.1:7447");
     assert_eq!(v["keys"]["measured"], "robot/*/pose/measured");
-    assert_eq!(v["filter"]["max_mitigation"], 2.0);
+    assert_eq!(v["filter"]["max_mitigation"], 5.0);
     assert_eq!(v["filter"]["forecaster"], "least_squares");
     let out = bridge()
         .args(["--print-config", "-m", "client", "-e", "tcp/127.0.0.1:7000"])

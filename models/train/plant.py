@@ -10,7 +10,7 @@ rest has a spread of the noise alone, so its standardised target can be hundreds
 are clipped to ±TARGET_CLIP in training (a straight ramp's next sample sits at 1.76).
 
 Judged as used: in an alarm a forecaster runs free on its own predictions, at most
-`max_mitigation` (2 s, 40 samples) by default. Validation therefore measures the free-run
+`max_mitigation` (2 s, 40 samples, by default when this set was trained; 5 s now). Validation therefore measures the free-run
 error at 1, 2 and 3 s (20, 40, 60 samples) from random starting points of the validation
 series, besides the one-step error, for the five networks, persistence, the least-squares
 AR(p) on the window (p chosen by the 2 s free-run error) and the straight line the gate
@@ -41,7 +41,7 @@ DATA = REPO / "out" / "plant-data"
 WORK = REPO / "out" / "plant-models"
 TARGET_CLIP = 10.0
 HORIZONS = (20, 40, 60)  # samples of 50 ms: 1, 2, 3 s
-SELECT_HORIZON = 40  # the default max_mitigation, 2 s
+SELECT_HORIZON = 40  # the default max_mitigation when this set was trained, 2 s
 LINE_WINDOW = 20  # the gate's trend_window
 PARITY_WINDOWS = 16
 SCORE_STARTS = 500  # validation starts of the per-epoch free-run score

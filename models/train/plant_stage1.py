@@ -11,7 +11,7 @@ have. Here Stage I is rebuilt for the plant:
   follow the same MATLAB rule at M = 12.
 - **Levels that mean something for this plant: the base model that wins the window in
   hindsight.** In an alarm the forecaster runs free, at most `max_mitigation` (2 s) by
-  default. For each trusted window the label is the one of three free runs with the
+  default when these labels were made (5 s now). For each trusted window the label is the one of three free runs with the
   lowest RMS error over the next 2 s: persistence (level 1: holding still), the straight
   line of the newest 20 samples (level 2: steady motion) and the plant-trained
   Xception-LSTM (level 3: the departures from the line a network learned: stops coming,

@@ -87,6 +87,17 @@ fn unbounded_envelope() -> MitigatorConfig {
     }
 }
 
+/// The rule before the plant's pace: the envelope judges the measurement itself, and the
+/// alarm is bounded at 2 s (40 samples). What the free run and the envelope do shows
+/// undisturbed there; the pace's own tests are in `mitigator.rs`.
+fn measured() -> MitigatorConfig {
+    MitigatorConfig {
+        follow_at_plant_pace: false,
+        max_alarm: 40,
+        ..MitigatorConfig::default()
+    }
+}
+
 /// The largest error of the output while the chirp runs before the stop (0.3 s – 4 s),
 /// noise-free, with the envelope: measured 1.4e-14 (the chirp is outside the envelope and
 /// the free run is exact); a hull or margin that lets the chirp in shows here.
@@ -145,11 +156,11 @@ fn the_free_run_is_bounded_then_the_measurement_passes() {
             assert_eq!(e.output, y, "pass-through at sample {k}");
         }
     }
-    // The chirp starts at sample 60: 40 samples of mitigation (max_alarm), then degraded,
+    // The chirp starts at sample 60: 100 samples of mitigation (max_alarm), then degraded,
     // then trusted again within a second of the chirp's end.
     assert_eq!(statuses[61], Status::Mitigating);
-    assert_eq!(statuses[100], Status::Mitigating);
-    assert_eq!(statuses[101], Status::Degraded);
+    assert_eq!(statuses[160], Status::Mitigating);
+    assert_eq!(statuses[161], Status::Degraded);
     assert_eq!(statuses[199], Status::Degraded);
     let trusted = (200..300)
         .find(|&k| statuses[k] == Status::Trusted)
@@ -171,19 +182,19 @@ fn with_the_hold_policy_a_lost_signal_holds_its_last_value() {
     for k in 0..2000 {
         let e = m.step(f64::NAN, 0.0);
         assert!(e.output.is_finite());
-        if k == 40 {
+        if k == 100 {
             assert_eq!(e.status, Status::Degraded);
             last = e.output;
         }
-        if k > 40 {
+        if k > 100 {
             assert_eq!(e.output, last, "sample {k}");
         }
     }
-    // 40 samples of free run at the motion's rate (the last at sample 119), then held.
+    // 100 samples of free run at the motion's rate (the last at sample 179), then held.
     assert!(
-        (last - motion(119.0 * TS)).abs() < 0.01,
+        (last - motion(179.0 * TS)).abs() < 0.01,
         "{last} vs {}",
-        motion(119.0 * TS)
+        motion(179.0 * TS)
     );
 }
 
@@ -297,7 +308,7 @@ fn one_plant_like_sample_after_a_jump_is_not_a_level_shift() {
     let attack = from_sample_100(&[0.3, 0.35], |t| {
         0.35 + 1.5 * (std::f64::consts::TAU * 0.5 * (t - 101.0 * TS)).sin()
     });
-    let (out, alarm) = run(MitigatorConfig::default(), 200, 0.02, motion, attack);
+    let (out, alarm) = run(measured(), 200, 0.02, motion, attack);
     assert_eq!(alarm.iter().position(|&a| a), Some(100));
     // The jump and the sample after it pass (what a level shift would need); from the
     // third on, the output is the free run from before the jump, until the envelope opens
@@ -320,7 +331,7 @@ const LEAKED_ANCHOR_TOLERANCE: f64 = 0.015;
 #[test]
 fn a_leaked_first_sample_does_not_move_the_free_run() {
     let attack = from_sample_100(&[0.1], |t| 0.1 + 2.0 * (std::f64::consts::TAU * (t - 100.0 * TS)).sin());
-    let (out, alarm) = run(MitigatorConfig::default(), 120, 0.02, motion, attack);
+    let (out, alarm) = run(measured(), 120, 0.02, motion, attack);
     assert!(!alarm[100], "the first attacked sample is trusted");
     assert!(alarm[101]);
     for k in 102..110 {
@@ -501,9 +512,20 @@ fn stop_at_4(t: f64) -> f64 {
 
 #[test]
 fn in_alarm_the_output_is_never_farther_from_the_truth_than_the_measurement() {
-    // Noise-free, the alarm unbounded: the envelope holds the truth (a stop is one of its
-    // hypotheses), so every output is at most as far from it as the measurement.
-    let (out, alarm) = run(unbounded_envelope(), 400, 0.0, stop_at_4, chirp);
+    // Noise-free, the alarm unbounded, the envelope judging the measurement itself: the
+    // envelope holds the truth (a stop is one of its hypotheses), so every output is at
+    // most as far from it as the measurement. (Followed at the plant's pace the bound holds
+    // for the paced value, which may lag the measurement.)
+    let (out, alarm) = run(
+        MitigatorConfig {
+            max_alarm: 0,
+            ..measured()
+        },
+        400,
+        0.0,
+        stop_at_4,
+        chirp,
+    );
     let mut removed: f64 = 0.0;
     for k in 0..400 {
         let t = k as f64 * TS;

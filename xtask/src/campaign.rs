@@ -117,7 +117,8 @@ pub struct CampaignArgs {
     #[arg(long, default_value_t = 6, value_name = "H")]
     oracle_hop: usize,
     /// Samples past each hop over which the oracle also judges a candidate going on alone
-    /// (default 40: 2 s, the default max_mitigation; 0 = the hop alone).
+    /// (default 40: 2 s, the default max_mitigation when the oracle was measured; 0 = the hop
+    /// alone).
     #[arg(long, default_value_t = 40, value_name = "L")]
     oracle_lookahead: usize,
     /// What the oracle keeps a hop for: the output nearest the genuine measurement

@@ -49,9 +49,17 @@ fn with_forecaster(setup: &Setup, forecaster: i32) -> Setup {
 }
 
 /// The FMU's learned models, as the campaign gives them.
+/// The plant-trained models, with the envelope judging the measurement itself and the 2 s
+/// bound (the rule the forecasters were compared under, README "Forecasters on the
+/// campaign"). Followed at the plant's pace, the default, the oracle keeps the straight
+/// line at every hop of this chirp, and its run is the line's own.
 fn plant_options() -> Options {
     Options {
         models: Some(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models/plant")),
+        mitigation: vec![
+            ("follow_at_plant_pace", Value::Bool(false)),
+            ("max_mitigation", Value::Real(2.0)),
+        ],
         ..Options::default()
     }
 }

@@ -6,10 +6,10 @@
 //! Reference: `cargo xtask campaign --smoke --out cosim-tests/campaign/reference`; the
 //! drawn routes': `cargo xtask campaign --smoke --drawn-routes --out
 //! cosim-tests/campaign/reference/drawn`; the working day's: `cargo xtask working-day
-//! --smoke --out cosim-tests/campaign/reference/day`; the drawn routes' followed at the
-//! plant's pace: `cargo xtask campaign --smoke --drawn-routes --set
-//! follow_at_plant_pace=true --set max_mitigation=5 --out
-//! cosim-tests/campaign/reference/paced`.
+//! --smoke --out cosim-tests/campaign/reference/day`; the drawn routes' with the envelope
+//! judging the measurement itself and the 2 s bound (the rule before the pace): `cargo
+//! xtask campaign --smoke --drawn-routes --set follow_at_plant_pace=false --set
+//! max_mitigation=2 --out cosim-tests/campaign/reference/measured`.
 
 use std::collections::HashMap;
 use std::sync::OnceLock;
@@ -32,19 +32,20 @@ fn drawn() -> &'static Results {
     R.get_or_init(|| campaign(Scope::DrawnSmoke, 2, &Options::default()).expect("the drawn smoke campaign runs"))
 }
 
-/// The drawn routes' smoke subset with the envelope judging the measurement followed at
-/// the plant's pace, and its 5 s bound (README, "Followed at the plant's pace").
-fn paced() -> &'static Results {
+/// The drawn routes' smoke subset with the envelope judging the measurement itself and the
+/// alarm bounded at 2 s: the rule before the plant's pace, kept as a setting (README,
+/// "Followed at the plant's pace").
+fn measured() -> &'static Results {
     static R: OnceLock<Results> = OnceLock::new();
     R.get_or_init(|| {
         let options = Options {
             mitigation: vec![
-                ("follow_at_plant_pace", Value::Bool(true)),
-                ("max_mitigation", Value::Real(5.0)),
+                ("follow_at_plant_pace", Value::Bool(false)),
+                ("max_mitigation", Value::Real(2.0)),
             ],
             ..Options::default()
         };
-        campaign(Scope::DrawnSmoke, 2, &options).expect("the paced drawn smoke campaign runs")
+        campaign(Scope::DrawnSmoke, 2, &options).expect("the drawn smoke campaign judged as measured runs")
     })
 }
 
@@ -119,9 +120,9 @@ fn harm_only_where_the_reference_admits_it() {
 
 #[test]
 fn on_drawn_routes_harm_only_where_the_reference_admits_it() {
-    // These two routes hold most of the drawn routes' harm (README, "Drawn routes"): 16 of
-    // the subset's 352 runs.
-    harm_only_where_admitted(drawn(), "drawn/attacked.csv", 20);
+    // These two routes held most of the drawn routes' harm judged as measured (README,
+    // "Drawn routes"); followed at the plant's pace, 4 of the subset's 352 runs.
+    harm_only_where_admitted(drawn(), "drawn/attacked.csv", 80);
 }
 
 /// The reference records the runs that fall short of no harm (README, "No harm"); a change
@@ -150,19 +151,19 @@ fn harm_only_where_admitted(r: &Results, reference_csv: &str, one_in: usize) {
 }
 
 #[test]
-fn followed_at_the_plant_s_pace_harm_only_where_the_reference_admits_it() {
-    // 4 of the subset's 352 runs, where the defaults do harm in 16.
-    harm_only_where_admitted(paced(), "paced/attacked.csv", 80);
+fn judged_as_measured_harm_only_where_the_reference_admits_it() {
+    // 16 of the subset's 352 runs, where the defaults do harm in 4.
+    harm_only_where_admitted(measured(), "measured/attacked.csv", 20);
 }
 
 #[test]
-fn followed_at_the_plant_s_pace_figures_are_no_worse_than_the_reference() {
-    no_worse_than_reference(paced(), "paced/");
+fn judged_as_measured_figures_are_no_worse_than_the_reference() {
+    no_worse_than_reference(measured(), "measured/");
 }
 
 #[test]
-fn followed_at_the_plant_s_pace_without_attack_the_output_stays_the_measurement() {
-    output_stays_the_measurement(paced());
+fn judged_as_measured_without_attack_the_output_stays_the_measurement() {
+    output_stays_the_measurement(measured());
 }
 
 #[test]

@@ -20,7 +20,7 @@ use crate::online::{model_number, StackForecaster, MODEL_NUMBERS};
 use crate::stack::{ModelFiles, ModelStack, CONFIG_FILE};
 
 /// Default `max_mitigation` [s], chosen from the campaign (README, "No harm").
-pub const DEFAULT_MAX_MITIGATION: f64 = 2.0;
+pub const DEFAULT_MAX_MITIGATION: f64 = 5.0;
 
 /// Default `reckon_horizon` [s], chosen from the campaign (README, "No harm").
 pub const DEFAULT_RECKON_HORIZON: f64 = 20.0;

@@ -109,10 +109,12 @@ pub struct MitigatorConfig {
     /// followed no faster than the plant can move ([`Mitigator::follow_at_plant_pace`]), not
     /// the measurement itself. The output then moves no faster than the plant could, and an
     /// attack's fast swings (a chirp's) reach it only at that pace; judged as measured,
-    /// swings inside the envelope pass whole. Off by default: with the bound at 5 s it
-    /// halves the runs that do harm over the campaign's four sets of routes and seeds and
-    /// cuts the worst harm from 1.115 to 0.198 m, but adds runs on the leader's own sensor
-    /// (README, "Followed at the plant's pace").
+    /// swings inside the envelope pass whole. A measurement beyond the envelope by more than
+    /// the envelope's width is judged as measured, and the pace starts again from the
+    /// output. On by default, with `max_alarm` at 5 s: over the campaign's four sets of
+    /// routes and seeds it does harm in 37 runs instead of 90, and its worst harm is
+    /// 0.256 m instead of 1.115 m (README, "Followed at the plant's pace"). False is the
+    /// rule before (with `max_alarm` at 2 s).
     pub follow_at_plant_pace: bool,
     /// With the rate: the time constant, in samples, of the long-horizon dead reckoning,
     /// the rate integrated and pulled towards trusted measurements by 1/horizon of the
@@ -200,14 +202,14 @@ impl Default for MitigatorConfig {
             mode: Mode::Gated,
             warmup: 20,
             drift_window: 20,
-            max_alarm: 40,
+            max_alarm: 100,
             max_alarm_aux: 0,
             degraded_policy: DegradedPolicy::PassThrough,
             trend_window: 20,
             rate_limit: 2.0,
             level_shift: LevelShift::Accept,
             accel_limit: 0.5,
-            follow_at_plant_pace: false,
+            follow_at_plant_pace: true,
             reckon_horizon: 400,
             rate_tolerance: super::rate_check::TOLERANCE,
             reckon_test_horizon: 60,
@@ -843,12 +845,19 @@ impl Mitigator {
         let free = e.output;
         let paced = envelope.is_some() && self.cfg.follow_at_plant_pace;
         // The measurement the envelope judges.
-        let m = if paced {
+        let mut m = if paced {
             self.follow_at_plant_pace(&mut e.gate, y, lo, hi)
         } else {
             y
         };
         let mut wideband = e.gate.note_side(y > free);
+        // Paced, a measurement beyond the envelope by more than the envelope's own width is
+        // judged as measured, and the pace starts again from the output: no motion the plant
+        // can have made comes near it, so the free run (clamped) is output, as without the
+        // pace. Followed at the pace, it pulled the output to the envelope's edge instead,
+        // and after a short chirp the output came back from there only at the pace (README,
+        // "Followed at the plant's pace").
+        let mut restart = false;
         if paced {
             // Followed at the plant's pace, a noise attack becomes a slow error the plant
             // does not filter out, and noise about a free run that drifts off the truth
@@ -856,14 +865,23 @@ impl Mitigator {
             // alarm stays so.
             wideband |= e.gate.wideband_held;
             e.gate.wideband_held = wideband;
+            let width = hi - lo;
+            restart = !wideband && (y > hi + width || y < lo - width);
+            if restart {
+                m = y;
+            }
         }
         let output = if wideband {
             // Symmetric about the free run, so that the noise's large samples are taken off
             // on both sides alike: the envelope itself reaches farther back (to "standing")
             // than ahead, and clamping into it left the noise a bias towards the anchor.
-            // (The gain band is symmetric about the dead reckoning already.)
-            let w = (hi - free).max(free - lo);
-            y.clamp(free - w, free + w)
+            // (The gain band is symmetric about the dead reckoning already.) About the free
+            // run clamped into the envelope: a plugged-in forecaster's free run may leave it,
+            // and the range must still hold the envelope for no output to be farther from a
+            // truth inside it than the measurement.
+            let centre = free.clamp(lo, hi);
+            let w = (hi - centre).max(centre - lo);
+            y.clamp(centre - w, centre + w)
         } else if m > hi {
             free.clamp(lo.max(2.0 * hi - m), hi)
         } else if m < lo {
@@ -871,6 +889,9 @@ impl Mitigator {
         } else {
             m
         };
+        if restart {
+            e.gate.paced = Some(output);
+        }
         e.committed = free;
         e.output = output;
         e.attack_estimate = y - output;
@@ -2030,6 +2051,55 @@ mod tests {
             let noise = cfg.gate.clear * std::f64::consts::SQRT_2 * 0.05;
             assert!(step <= g1.slope.max(0.0) + speed_up + noise + 1e-12, "step {step}");
             assert!(step >= g1.slope.min(0.0) - speed_up - noise - 1e-12, "step {step}");
+        }
+    }
+
+    /// A short chirp-like burst: 0.5 s of a 2 Hz sine of 4 from sample 100, far beyond the
+    /// envelope of the alarm's first half second.
+    fn burst(k: usize) -> f64 {
+        if k < 110 {
+            4.0 * (std::f64::consts::TAU * 2.0 * 0.05 * (k - 100) as f64 + 0.3).sin()
+        } else {
+            0.0
+        }
+    }
+
+    /// The alarm's samples after [`burst`] has ended, and their largest |output − truth|.
+    fn error_after_burst(seen: &[(f64, f64, f64, (f64, f64), GateState)]) -> (usize, f64) {
+        let after: Vec<f64> = seen
+            .iter()
+            .filter(|s| s.4.alarm_len > 10)
+            .map(|s| (s.2 - s.0).abs())
+            .collect();
+        (after.len(), after.iter().copied().fold(0.0, f64::max))
+    }
+
+    #[test]
+    fn a_paced_burst_far_beyond_the_envelope_is_removed_as_measured_and_the_pace_restarts() {
+        let paced = in_alarm_with(true, burst);
+        let measured = in_alarm(burst);
+        let mut restarts = 0;
+        for &(y, free, out, (lo, hi), g) in &paced {
+            let width = hi - lo;
+            if y > hi + width || y < lo - width {
+                let judged = if y > hi {
+                    free.clamp(lo.max(2.0 * hi - y), hi)
+                } else {
+                    free.clamp(lo, hi.min(2.0 * lo - y))
+                };
+                assert_eq!(out, judged);
+                assert_eq!(g.paced, Some(out));
+                restarts += 1;
+            }
+        }
+        assert!(restarts >= 5, "{restarts} samples beyond the envelope by its width");
+        // On this noise-free line the free run is exact: once the burst has ended, the
+        // output is the truth, paced as measured. Followed at the pace from the envelope's
+        // edge, it came back from there at the pace instead.
+        for (rule, seen) in [("paced", &paced), ("as measured", &measured)] {
+            let (n, error) = error_after_burst(seen);
+            assert!(n >= 5, "{rule}: {n} samples in alarm after the burst");
+            assert!(error < 1e-9, "{rule}: error {error} after the burst");
         }
     }
 
