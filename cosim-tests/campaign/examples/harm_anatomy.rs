@@ -2,8 +2,10 @@
 //! unmitigated against its no-attack twin, and how much the unmitigated run's largest
 //! deviation moves when its measurement is nudged for one sample.
 //!
-//! `cargo run --release -p fdi-campaign --example harm_anatomy -- N [--held-out | --drawn-routes] [NUDGE_M] [EVERY_S]`
+//! `cargo run --release -p fdi-campaign --example harm_anatomy -- N [--held-out | --drawn-routes] [--rule-before] [NUDGE_M] [EVERY_S]`
 //! runs case N of the full (or held-out, or drawn routes') matrix (the rows of `out/campaign/attacked.csv`)
+//! at the defaults, or with `--rule-before` as the campaign's `--set follow_at_plant_pace=false
+//! --set max_mitigation=2` (the envelope judging the measurement itself, for 2 s),
 //! and prints, every second from the attack's start, the deviation from the twin (x, y)
 //! of both runs and the status of the mitigation; then the unmitigated run again with a
 //! one-sample bias of ±NUDGE_M (default 0.001 m) added after the attack at every EVERY_S
@@ -25,9 +27,10 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let held_out = args.iter().any(|a| a == "--held-out");
     let drawn = args.iter().any(|a| a == "--drawn-routes");
+    let rule_before = args.iter().any(|a| a == "--rule-before");
     let rest: Vec<&String> = args
         .iter()
-        .filter(|a| *a != "--held-out" && *a != "--drawn-routes")
+        .filter(|a| !["--held-out", "--drawn-routes", "--rule-before"].contains(&a.as_str()))
         .collect();
     let n: usize = rest.first().expect("a case number").parse().expect("a case number");
     let nudge: f64 = rest.get(1).map_or(0.001, |a| a.parse().expect("a nudge in m"));
@@ -41,7 +44,18 @@ fn main() {
     let case = cases(scope).into_iter().nth(n).expect("a case of the matrix");
     let robot = case.link.link.attacked_robot();
     let twin = run(&twin_setup(&case.route, case.seed, fdi_campaign::matrix::NOISE_STD)).expect("the twin");
-    let (mitigated, unmitigated) = attacked_setups(&case, &Options::default());
+    let options = if rule_before {
+        Options {
+            mitigation: vec![
+                ("follow_at_plant_pace", Value::Bool(false)),
+                ("max_mitigation", Value::Real(2.0)),
+            ],
+            ..Options::default()
+        }
+    } else {
+        Options::default()
+    };
+    let (mitigated, unmitigated) = attacked_setups(&case, &options);
     let (m, u) = (
         run(&mitigated).expect("mitigated"),
         run(&unmitigated).expect("unmitigated"),
