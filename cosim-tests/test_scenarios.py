@@ -23,11 +23,11 @@ REFERENCE = {
     (1, "attacked"): 1.359,
     (1, "mitigated"): 0.007,
     (1, "mitigated, long free run"): 0.007,
-    (1, "mitigated, signal only"): 0.598,
-    (1, "mitigated, signal only, long free run"): 0.598,
+    (1, "mitigated, signal only"): 0.582,
+    (1, "mitigated, signal only, long free run"): 0.582,
     (2, "attacked"): 1.410,
-    (2, "mitigated"): 0.420,
-    (2, "mitigated, long free run"): 0.306,
+    (2, "mitigated"): 0.417,
+    (2, "mitigated, long free run"): 0.321,
     (2, "mitigated, long free run, no envelope"): 0.042,
 }
 

@@ -112,8 +112,8 @@ pub struct MitigatorConfig {
     /// swings inside the envelope pass whole. A measurement beyond the envelope by more than
     /// the envelope's width is judged as measured, and the pace starts again from the
     /// output. On by default, with `max_alarm` at 5 s: over the campaign's four sets of
-    /// routes and seeds it does harm in 37 runs instead of 90, and its worst harm is
-    /// 0.256 m instead of 1.115 m (README, "Followed at the plant's pace"). False is the
+    /// routes and seeds it does harm in 35 runs instead of 90, and its worst harm is
+    /// 0.207 m instead of 1.115 m (README, "Followed at the plant's pace"). False is the
     /// rule before (with `max_alarm` at 2 s).
     pub follow_at_plant_pace: bool,
     /// With the rate: the time constant, in samples, of the long-horizon dead reckoning,
@@ -902,16 +902,23 @@ impl Mitigator {
     /// towards the measurement clamped into the envelope `[lo, hi]`, by at most what the
     /// envelope's hypotheses allow per sample (between standing and the free run's slope,
     /// widened by `accel_limit`·t·T_s, the change of speed since the anchor) and by
-    /// `clear_threshold`·√2·σ̂, the noise of one increment. A measurement that sweeps
-    /// faster than that (a chirp, whose swings reach meters within a second) is followed
-    /// only at that pace; one that moves as the plant can is followed exactly, once
-    /// reached. Stored in the gate for the next sample.
+    /// `clear_threshold`·√2·σ̂, the noise of one increment, or by the plant's top speed
+    /// (`rate_limit`·T_s) where that is larger. A measurement that sweeps faster than that
+    /// (a chirp, whose swings reach meters within a second) is followed only at that pace;
+    /// one that moves as the plant can is followed exactly, once reached. Stored in the
+    /// gate for the next sample.
+    ///
+    /// The top speed is a floor: on the campaign's 2 cm sensor the noise term is about
+    /// it, and on a quieter sensor the pace without the floor held the output to the
+    /// envelope's hypotheses so closely that, on the robot's own sensor link, the robot's
+    /// controller ran ahead of an output that lagged it (1 mm of noise: 16 runs with harm,
+    /// worst 0.834 m; with the floor 6, worst 0.169 m; README, "Sensor noise").
     pub fn follow_at_plant_pace(&self, gate: &mut GateState, y: f64, lo: f64, hi: f64) -> f64 {
         let before = gate.paced.unwrap_or_else(|| self.last_output());
         let n = gate.anchor_lead + gate.alarm_len;
         let t_s = self.cfg.ar.rate_gain;
         let speed_up = self.cfg.accel_limit * n as f64 * t_s * t_s;
-        let noise = self.cfg.gate.clear * std::f64::consts::SQRT_2 * self.sigma();
+        let noise = (self.cfg.gate.clear * std::f64::consts::SQRT_2 * self.sigma()).max(self.cfg.rate_limit * t_s);
         let step = (y.clamp(lo, hi) - before).clamp(
             gate.slope.min(0.0) - speed_up - noise,
             gate.slope.max(0.0) + speed_up + noise,
@@ -2015,11 +2022,13 @@ mod tests {
     }
 
     /// The largest change of the output from one sample to the next while [`sine`] is in
-    /// alarm, followed at the plant's pace (measured 0.153 m: the envelope's hypotheses
-    /// and the noise of an increment) and judged as measured (0.378 m: the sine's own
+    /// alarm, followed at the plant's pace (measured 0.249 m: the envelope's hypotheses
+    /// and, on this noise-free line, the plant's top speed of 0.1 m per sample; 0.153 m
+    /// with the noise of an increment instead, before the top speed's floor) and judged
+    /// as measured (0.378 m: the sine's own
     /// steps pass inside the envelope; `cargo test -p fdi-pipeline --lib narrowband --
     /// --nocapture` prints both).
-    const PACED_LARGEST_STEP: f64 = 0.153;
+    const PACED_LARGEST_STEP: f64 = 0.249;
     const MEASURED_LARGEST_STEP: f64 = 0.378;
 
     fn largest_step(seen: &[(f64, f64, f64, (f64, f64), GateState)]) -> f64 {
@@ -2039,19 +2048,22 @@ mod tests {
             "as measured {m}"
         );
         // The paced value moves by no more than the envelope's hypotheses and the noise of
-        // an increment allow.
+        // an increment allow, or the plant's top speed where that is larger: on this
+        // noise-free line, the top speed.
         let m = Mitigator::new(MitigatorConfig::default()).unwrap();
         let cfg = m.config();
+        let top = cfg.rate_limit * cfg.ar.rate_gain;
+        let mut at_top = 0;
         for w in paced.windows(2) {
             let (g0, g1) = (w[0].4, w[1].4);
             let step = g1.paced.unwrap() - g0.paced.unwrap();
             let n = (g1.anchor_lead + g1.alarm_len) as f64;
             let speed_up = cfg.accel_limit * n * cfg.ar.rate_gain * cfg.ar.rate_gain;
-            // σ̂ is at most a few centimetres on this line.
-            let noise = cfg.gate.clear * std::f64::consts::SQRT_2 * 0.05;
-            assert!(step <= g1.slope.max(0.0) + speed_up + noise + 1e-12, "step {step}");
-            assert!(step >= g1.slope.min(0.0) - speed_up - noise - 1e-12, "step {step}");
+            let (up, down) = (g1.slope.max(0.0) + speed_up + top, g1.slope.min(0.0) - speed_up - top);
+            assert!(step <= up + 1e-12 && step >= down - 1e-12, "step {step}");
+            at_top += usize::from((step - up).abs() < 1e-12 || (step - down).abs() < 1e-12);
         }
+        assert!(at_top > 10, "{at_top} steps at the pace's bound");
     }
 
     /// A short chirp-like burst: 0.5 s of a 2 Hz sine of 4 from sample 100, far beyond the
