@@ -45,6 +45,15 @@ impl Default for GateConfig {
 pub const WIDEBAND_CROSSINGS: f64 = 0.4;
 /// Measurements in alarm before the wideband test decides.
 pub const WIDEBAND_MIN_SAMPLES: usize = 3;
+/// Share of the alarm's increments beyond what the plant can move in one sample, and share
+/// of sign changes between consecutive increments, at or above which an attack is taken as
+/// wideband by its increments ([`GateState::note_increment`]). White noise far above the
+/// sensor's turns its increments at two thirds of the samples, a chirp at most twice a
+/// period (0.3 at 3 Hz and 20 Hz), and a square's steps are too few to count.
+pub const WIDEBAND_INCREMENTS: f64 = 0.5;
+/// Increments in alarm before the increments' wideband test decides: 0.3 s at 20 Hz, so
+/// that a chirp's first turn (one in two increments at the third) is not taken for noise.
+pub const WIDEBAND_MIN_INCREMENTS: usize = 6;
 
 /// A two-sided CUSUM on a normalised residual, with the length of its current run.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -135,6 +144,18 @@ pub struct GateState {
     /// of this alarm, so the alarm is taken as wideband to its end.
     #[serde(default)]
     pub wideband_held: bool,
+    /// Signal only, in alarm, with `follow_at_plant_pace`: the sign of the last increment
+    /// between finite measurements (+1, −1; 0 before the first), the increments seen, those
+    /// beyond the plant's step, and how often the sign turned (the increments' wideband
+    /// test).
+    #[serde(default)]
+    pub rising: i8,
+    #[serde(default)]
+    pub increments: usize,
+    #[serde(default)]
+    pub steep: usize,
+    #[serde(default)]
+    pub turns: usize,
 }
 
 impl GateState {
@@ -156,6 +177,30 @@ impl GateState {
         self.side = side;
         self.sided += 1;
         self.sided >= WIDEBAND_MIN_SAMPLES && self.crossings as f64 >= WIDEBAND_CROSSINGS * (self.sided - 1) as f64
+    }
+
+    /// Signal only, in alarm, with `follow_at_plant_pace`: notes an increment `d` between
+    /// consecutive finite measurements, steep where it is beyond `plant_step` (what the
+    /// plant and the sensor's noise can move in one sample), and returns whether the attack
+    /// is wideband by its increments: after at least [`WIDEBAND_MIN_INCREMENTS`] of them,
+    /// [`WIDEBAND_INCREMENTS`] or more are steep and turned sign. Unlike
+    /// [`note_side`](Self::note_side) it does not depend on the free run: noise about a
+    /// truth the free run lags by a fraction of the noise stays on one side of it too long
+    /// for that test (README, "No harm").
+    pub fn note_increment(&mut self, d: f64, plant_step: f64) -> bool {
+        let sign = if d > 0.0 { 1 } else { -1 };
+        if self.rising != 0 && sign != self.rising {
+            self.turns += 1;
+        }
+        self.rising = sign;
+        self.increments += 1;
+        if d.abs() > plant_step {
+            self.steep += 1;
+        }
+        let n = self.increments as f64;
+        self.increments >= WIDEBAND_MIN_INCREMENTS
+            && self.steep as f64 >= WIDEBAND_INCREMENTS * n
+            && self.turns as f64 >= WIDEBAND_INCREMENTS * (n - 1.0)
     }
 
     pub fn raise(&mut self) {

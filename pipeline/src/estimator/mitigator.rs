@@ -828,7 +828,9 @@ impl Mitigator {
     /// and the free run is clamped into that range. An attack larger than the envelope is
     /// removed as by the free run; a smaller one, or a plant that maneuvered, passes.
     /// A wideband attack (the measurement changes side of the free run at 40 % or more of
-    /// its samples, as noise does: [`GateState::note_side`]) is projected onto the envelope instead: the plant
+    /// its samples, as noise does: [`GateState::note_side`]; or, followed at the plant's
+    /// pace, half or more of its increments are beyond the plant's step and turn sign:
+    /// [`GateState::note_increment`]) is projected onto the envelope instead: the plant
     /// low-passes zero-mean noise well, and the free run's side of the envelope would take
     /// off the large samples of one sign only, a bias the plant does not filter out.
     /// The history keeps the free run.
@@ -862,7 +864,13 @@ impl Mitigator {
             // Followed at the plant's pace, a noise attack becomes a slow error the plant
             // does not filter out, and noise about a free run that drifts off the truth
             // changes side less often than at 40 % of the samples: once wideband, the
-            // alarm stays so.
+            // alarm stays so. Its increments say so too, whatever the free run does.
+            let before = self.history.get(0).raw;
+            if before.is_finite() {
+                let plant_step = self.cfg.rate_limit * self.cfg.ar.rate_gain
+                    + self.cfg.gate.clear * std::f64::consts::SQRT_2 * self.sigma();
+                wideband |= e.gate.note_increment(y - before, plant_step);
+            }
             wideband |= e.gate.wideband_held;
             e.gate.wideband_held = wideband;
             let width = hi - lo;
@@ -1913,7 +1921,7 @@ impl Default for NearState {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::estimator::gate::{WIDEBAND_CROSSINGS, WIDEBAND_MIN_SAMPLES};
+    use crate::estimator::gate::{WIDEBAND_CROSSINGS, WIDEBAND_MIN_INCREMENTS, WIDEBAND_MIN_SAMPLES};
 
     /// A noise-free line, `attack(k)` added from sample 100 on, the alarm unbounded: for
     /// each sample the envelope bounds, the measurement, the free run (what the history
@@ -2014,6 +2022,32 @@ mod tests {
         let n = errors.len() / 2 * 2;
         let mean = errors[..n].iter().sum::<f64>() / n as f64;
         assert!(mean.abs() <= WIDEBAND_MEAN_ERROR, "mean output error {mean}");
+    }
+
+    /// The mean output error over the alarm of a wideband attack that stays on one side of
+    /// a line the free run follows exactly, 0.6 ± 0.5 m alternating [m] (measured 0.519:
+    /// the measurement clamped about the free run, which the envelope's growth soon lets
+    /// pass; followed at the plant's pace, as before the increments' test, 0.585; `cargo
+    /// test -p fdi-pipeline --lib one_side -- --nocapture` prints it).
+    const ONE_SIDED_NOISE_MEAN_ERROR: f64 = 0.519;
+
+    #[test]
+    fn noise_on_one_side_of_the_free_run_is_wideband_by_its_increments() {
+        // Noise about a truth the free run lags (a robot speeding up) stays on one side of
+        // the free run; here it never crosses it. Its increments (±1 m) are beyond the
+        // plant's step and turn sign at every sample.
+        let seen = in_alarm_with(true, |k| 0.6 + if k % 2 == 0 { 0.5 } else { -0.5 });
+        assert!(seen.len() > 90, "the attack holds the alarm ({} samples)", seen.len());
+        let mean = seen.iter().map(|&(_, free, out, _, _)| out - free).sum::<f64>() / seen.len() as f64;
+        println!("mean output error {mean:.4} over {} samples", seen.len());
+        for (i, &(_, _, _, _, g)) in seen.iter().enumerate() {
+            assert_eq!(g.crossings, 0, "sample {i}: the side test does not see it");
+            assert_eq!(g.wideband_held, i + 1 >= WIDEBAND_MIN_INCREMENTS, "sample {i}");
+        }
+        assert!(
+            (mean - ONE_SIDED_NOISE_MEAN_ERROR).abs() <= 0.05 * ONE_SIDED_NOISE_MEAN_ERROR,
+            "mean output error {mean}"
+        );
     }
 
     /// A 0.5 Hz sine of 2 from sample 100, at 20 Hz: it changes side about once a second.
