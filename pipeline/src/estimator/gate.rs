@@ -51,8 +51,9 @@ pub const WIDEBAND_MIN_SAMPLES: usize = 3;
 /// sensor's turns its increments at two thirds of the samples, a chirp at most twice a
 /// period (0.3 at 3 Hz and 20 Hz), and a square's steps are too few to count.
 pub const WIDEBAND_INCREMENTS: f64 = 0.5;
-/// Increments in alarm before the increments' wideband test decides: 0.3 s at 20 Hz, so
-/// that a chirp's first turn (one in two increments at the third) is not taken for noise.
+/// Increments in alarm before the increments' wideband test decides: 0.3 s at 20 Hz. At
+/// the third increment a chirp's first turn is already one turn in two chances, and was
+/// taken for noise.
 pub const WIDEBAND_MIN_INCREMENTS: usize = 6;
 
 /// A two-sided CUSUM on a normalised residual, with the length of its current run.
