@@ -112,7 +112,7 @@ pub struct MitigatorConfig {
     /// swings inside the envelope pass whole. A measurement beyond the envelope by more than
     /// the envelope's width is judged as measured, and the pace starts again from the
     /// output. On by default, with `max_alarm` at 5 s: over the campaign's four sets of
-    /// routes and seeds it does harm in 35 runs instead of 90, and its worst harm is
+    /// routes and seeds it does harm in 26 runs instead of 90, and its worst harm is
     /// 0.207 m instead of 1.115 m (README, "Followed at the plant's pace"). False is the
     /// rule before (with `max_alarm` at 2 s).
     pub follow_at_plant_pace: bool,
@@ -867,8 +867,7 @@ impl Mitigator {
             // alarm stays so. Its increments say so too, whatever the free run does.
             let before = self.history.get(0).raw;
             if before.is_finite() {
-                let plant_step = self.cfg.rate_limit * self.cfg.ar.rate_gain
-                    + self.cfg.gate.clear * std::f64::consts::SQRT_2 * self.sigma();
+                let plant_step = self.cfg.rate_limit * self.cfg.ar.rate_gain + self.increment_noise();
                 wideband |= e.gate.note_increment(y - before, plant_step);
             }
             wideband |= e.gate.wideband_held;
@@ -926,7 +925,7 @@ impl Mitigator {
         let n = gate.anchor_lead + gate.alarm_len;
         let t_s = self.cfg.ar.rate_gain;
         let speed_up = self.cfg.accel_limit * n as f64 * t_s * t_s;
-        let noise = (self.cfg.gate.clear * std::f64::consts::SQRT_2 * self.sigma()).max(self.cfg.rate_limit * t_s);
+        let noise = self.increment_noise().max(self.cfg.rate_limit * t_s);
         let step = (y.clamp(lo, hi) - before).clamp(
             gate.slope.min(0.0) - speed_up - noise,
             gate.slope.max(0.0) + speed_up + noise,
@@ -934,6 +933,11 @@ impl Mitigator {
         let paced = before + step;
         gate.paced = Some(paced);
         paced
+    }
+
+    /// `clear_threshold`·√2·σ̂: the noise of one increment between two measurements.
+    fn increment_noise(&self) -> f64 {
+        self.cfg.gate.clear * std::f64::consts::SQRT_2 * self.sigma()
     }
 
     /// The rate a sample uses: `u` when the rate is used and `u` is finite and within
