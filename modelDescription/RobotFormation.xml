@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table in Rust by `cargo xtask model-description`; do not edit. -->
-<fmiModelDescription fmiVersion="2.0" modelName="RobotFormation" guid="{da2b6058-c138-f74b-9f13-5445b4fc62a0}" description="Four differential-drive robots in leader-follower formation (distributed consensus), with position sensors, wheel odometry and every sensor and neighbour link as an input" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="RobotFormation" guid="{cad660da-b715-66be-f2dd-b1b10fb45195}" description="Four differential-drive robots in leader-follower formation (distributed consensus), with position sensors, wheel odometry and every sensor and neighbour link as an input" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="RobotFormation" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1"></Unit>
@@ -91,433 +91,436 @@
       <Real start="1" unit="1" min="0.000001"/>
     </ScalarVariable>
     <!-- 18 -->
+    <ScalarVariable name="limit_desired_speed" valueReference="35" description="Local controller: limit the desired speed to the top speed (wheel_radius times wheel_speed_max) before the heading law, so that a reference point far off keeps the turn towards it. false = the paper's law alone: both wheels scaled alike, the path's curvature kept, which under a desired speed far above the top speed leaves almost no turn, and a follower driven far off can drive away for good (README, &quot;Further draws&quot;)" causality="parameter" variability="fixed">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- 19 -->
     <ScalarVariable name="route" valueReference="30" description="Route of the leader's reference; waypoints (dx, dy) in m relative to start_x/start_y, routes 1-5 ramp the speed with route_accel and stop at the end. 0 straight: start to destination at ref_speed from t = 0 (the paper). 1 stop_and_dwell: (-12,0) dwell 8 s, (-12,-10) dwell 6 s, (-26,-10) dwell 10 s, (-26,-19), 0.7 m/s, about 94 s. 2 turns: (-12,0), (-12,-10), (-19,-17), (-25,-11), (-35,-11) at 0.7 m/s, no dwell (90 deg left, 45 right, 90 right, 45 left), about 73 s. 3 speed_changes: straight to (-6,0), (-20,0), (-44,0), (-52,0) at 0.3, 0.7, 1.2, 0.5 m/s, about 78 s. 4 patrol: patrol_laps (7) laps of the 20 m x 12 m rectangle (-20,0), (-20,-12) at 1 m/s, (0,-12) at 0.5 m/s, (0,0) at 1 m/s, 5 s dwell per lap, about 635 s with 7 laps. 5 custom: waypoint[1..waypoint_count] (absolute)." causality="parameter" variability="fixed">
       <Integer start="0" min="0" max="5"/>
     </ScalarVariable>
-    <!-- 19 -->
+    <!-- 20 -->
     <ScalarVariable name="route_accel" valueReference="31" description="Acceleration limit of the leader's reference speed on routes 1-5 (start from rest, speed changes, braking to rest at every dwell and at the end)" causality="parameter" variability="fixed">
       <Real start="0.5" unit="m/s2" min="0.000001"/>
     </ScalarVariable>
-    <!-- 20 -->
+    <!-- 21 -->
     <ScalarVariable name="patrol_laps" valueReference="34" description="Route 4 (patrol): laps of the rectangle, each about 90.7 s with a 5 s dwell at its end (7: about 635 s; 318: a working day of 8 h)" causality="parameter" variability="fixed">
       <Integer start="7" min="1" max="100000"/>
     </ScalarVariable>
-    <!-- 21 -->
+    <!-- 22 -->
     <ScalarVariable name="waypoint_count" valueReference="32" description="Route 5 (custom): number of waypoints after the start" causality="parameter" variability="fixed">
       <Integer start="1" min="1" max="8"/>
     </ScalarVariable>
-    <!-- 22 -->
+    <!-- 23 -->
     <ScalarVariable name="waypoint[1].x" valueReference="40" description="Route 5 (custom), waypoint 1: position along X (absolute)" causality="parameter" variability="fixed">
       <Real start="4" unit="m"/>
     </ScalarVariable>
-    <!-- 23 -->
+    <!-- 24 -->
     <ScalarVariable name="waypoint[1].y" valueReference="41" description="Route 5 (custom), waypoint 1: position along Y (absolute)" causality="parameter" variability="fixed">
       <Real start="7" unit="m"/>
     </ScalarVariable>
-    <!-- 24 -->
+    <!-- 25 -->
     <ScalarVariable name="waypoint[1].speed" valueReference="42" description="Route 5 (custom), waypoint 1: speed of the leg arriving at it" causality="parameter" variability="fixed">
       <Real start="0.7" unit="m/s" min="0.000001"/>
     </ScalarVariable>
-    <!-- 25 -->
+    <!-- 26 -->
     <ScalarVariable name="waypoint[1].dwell" valueReference="43" description="Route 5 (custom), waypoint 1: time the reference stands still at it (ignored at the last waypoint)" causality="parameter" variability="fixed">
       <Real start="0" unit="s" min="0"/>
     </ScalarVariable>
-    <!-- 26 -->
+    <!-- 27 -->
     <ScalarVariable name="waypoint[2].x" valueReference="44" description="Route 5 (custom), waypoint 2: position along X (absolute)" causality="parameter" variability="fixed">
       <Real start="4" unit="m"/>
     </ScalarVariable>
-    <!-- 27 -->
+    <!-- 28 -->
     <ScalarVariable name="waypoint[2].y" valueReference="45" description="Route 5 (custom), waypoint 2: position along Y (absolute)" causality="parameter" variability="fixed">
       <Real start="7" unit="m"/>
     </ScalarVariable>
-    <!-- 28 -->
+    <!-- 29 -->
     <ScalarVariable name="waypoint[2].speed" valueReference="46" description="Route 5 (custom), waypoint 2: speed of the leg arriving at it" causality="parameter" variability="fixed">
       <Real start="0.7" unit="m/s" min="0.000001"/>
     </ScalarVariable>
-    <!-- 29 -->
+    <!-- 30 -->
     <ScalarVariable name="waypoint[2].dwell" valueReference="47" description="Route 5 (custom), waypoint 2: time the reference stands still at it (ignored at the last waypoint)" causality="parameter" variability="fixed">
       <Real start="0" unit="s" min="0"/>
     </ScalarVariable>
-    <!-- 30 -->
+    <!-- 31 -->
     <ScalarVariable name="waypoint[3].x" valueReference="48" description="Route 5 (custom), waypoint 3: position along X (absolute)" causality="parameter" variability="fixed">
       <Real start="4" unit="m"/>
     </ScalarVariable>
-    <!-- 31 -->
+    <!-- 32 -->
     <ScalarVariable name="waypoint[3].y" valueReference="49" description="Route 5 (custom), waypoint 3: position along Y (absolute)" causality="parameter" variability="fixed">
       <Real start="7" unit="m"/>
     </ScalarVariable>
-    <!-- 32 -->
+    <!-- 33 -->
     <ScalarVariable name="waypoint[3].speed" valueReference="50" description="Route 5 (custom), waypoint 3: speed of the leg arriving at it" causality="parameter" variability="fixed">
       <Real start="0.7" unit="m/s" min="0.000001"/>
     </ScalarVariable>
-    <!-- 33 -->
+    <!-- 34 -->
     <ScalarVariable name="waypoint[3].dwell" valueReference="51" description="Route 5 (custom), waypoint 3: time the reference stands still at it (ignored at the last waypoint)" causality="parameter" variability="fixed">
       <Real start="0" unit="s" min="0"/>
     </ScalarVariable>
-    <!-- 34 -->
+    <!-- 35 -->
     <ScalarVariable name="waypoint[4].x" valueReference="52" description="Route 5 (custom), waypoint 4: position along X (absolute)" causality="parameter" variability="fixed">
       <Real start="4" unit="m"/>
     </ScalarVariable>
-    <!-- 35 -->
+    <!-- 36 -->
     <ScalarVariable name="waypoint[4].y" valueReference="53" description="Route 5 (custom), waypoint 4: position along Y (absolute)" causality="parameter" variability="fixed">
       <Real start="7" unit="m"/>
     </ScalarVariable>
-    <!-- 36 -->
+    <!-- 37 -->
     <ScalarVariable name="waypoint[4].speed" valueReference="54" description="Route 5 (custom), waypoint 4: speed of the leg arriving at it" causality="parameter" variability="fixed">
       <Real start="0.7" unit="m/s" min="0.000001"/>
     </ScalarVariable>
-    <!-- 37 -->
+    <!-- 38 -->
     <ScalarVariable name="waypoint[4].dwell" valueReference="55" description="Route 5 (custom), waypoint 4: time the reference stands still at it (ignored at the last waypoint)" causality="parameter" variability="fixed">
       <Real start="0" unit="s" min="0"/>
     </ScalarVariable>
-    <!-- 38 -->
+    <!-- 39 -->
     <ScalarVariable name="waypoint[5].x" valueReference="56" description="Route 5 (custom), waypoint 5: position along X (absolute)" causality="parameter" variability="fixed">
       <Real start="4" unit="m"/>
     </ScalarVariable>
-    <!-- 39 -->
+    <!-- 40 -->
     <ScalarVariable name="waypoint[5].y" valueReference="57" description="Route 5 (custom), waypoint 5: position along Y (absolute)" causality="parameter" variability="fixed">
       <Real start="7" unit="m"/>
     </ScalarVariable>
-    <!-- 40 -->
+    <!-- 41 -->
     <ScalarVariable name="waypoint[5].speed" valueReference="58" description="Route 5 (custom), waypoint 5: speed of the leg arriving at it" causality="parameter" variability="fixed">
       <Real start="0.7" unit="m/s" min="0.000001"/>
     </ScalarVariable>
-    <!-- 41 -->
+    <!-- 42 -->
     <ScalarVariable name="waypoint[5].dwell" valueReference="59" description="Route 5 (custom), waypoint 5: time the reference stands still at it (ignored at the last waypoint)" causality="parameter" variability="fixed">
       <Real start="0" unit="s" min="0"/>
     </ScalarVariable>
-    <!-- 42 -->
+    <!-- 43 -->
     <ScalarVariable name="waypoint[6].x" valueReference="60" description="Route 5 (custom), waypoint 6: position along X (absolute)" causality="parameter" variability="fixed">
       <Real start="4" unit="m"/>
     </ScalarVariable>
-    <!-- 43 -->
+    <!-- 44 -->
     <ScalarVariable name="waypoint[6].y" valueReference="61" description="Route 5 (custom), waypoint 6: position along Y (absolute)" causality="parameter" variability="fixed">
       <Real start="7" unit="m"/>
     </ScalarVariable>
-    <!-- 44 -->
+    <!-- 45 -->
     <ScalarVariable name="waypoint[6].speed" valueReference="62" description="Route 5 (custom), waypoint 6: speed of the leg arriving at it" causality="parameter" variability="fixed">
       <Real start="0.7" unit="m/s" min="0.000001"/>
     </ScalarVariable>
-    <!-- 45 -->
+    <!-- 46 -->
     <ScalarVariable name="waypoint[6].dwell" valueReference="63" description="Route 5 (custom), waypoint 6: time the reference stands still at it (ignored at the last waypoint)" causality="parameter" variability="fixed">
       <Real start="0" unit="s" min="0"/>
     </ScalarVariable>
-    <!-- 46 -->
+    <!-- 47 -->
     <ScalarVariable name="waypoint[7].x" valueReference="64" description="Route 5 (custom), waypoint 7: position along X (absolute)" causality="parameter" variability="fixed">
       <Real start="4" unit="m"/>
     </ScalarVariable>
-    <!-- 47 -->
+    <!-- 48 -->
     <ScalarVariable name="waypoint[7].y" valueReference="65" description="Route 5 (custom), waypoint 7: position along Y (absolute)" causality="parameter" variability="fixed">
       <Real start="7" unit="m"/>
     </ScalarVariable>
-    <!-- 48 -->
+    <!-- 49 -->
     <ScalarVariable name="waypoint[7].speed" valueReference="66" description="Route 5 (custom), waypoint 7: speed of the leg arriving at it" causality="parameter" variability="fixed">
       <Real start="0.7" unit="m/s" min="0.000001"/>
     </ScalarVariable>
-    <!-- 49 -->
+    <!-- 50 -->
     <ScalarVariable name="waypoint[7].dwell" valueReference="67" description="Route 5 (custom), waypoint 7: time the reference stands still at it (ignored at the last waypoint)" causality="parameter" variability="fixed">
       <Real start="0" unit="s" min="0"/>
     </ScalarVariable>
-    <!-- 50 -->
+    <!-- 51 -->
     <ScalarVariable name="waypoint[8].x" valueReference="68" description="Route 5 (custom), waypoint 8: position along X (absolute)" causality="parameter" variability="fixed">
       <Real start="4" unit="m"/>
     </ScalarVariable>
-    <!-- 51 -->
+    <!-- 52 -->
     <ScalarVariable name="waypoint[8].y" valueReference="69" description="Route 5 (custom), waypoint 8: position along Y (absolute)" causality="parameter" variability="fixed">
       <Real start="7" unit="m"/>
     </ScalarVariable>
-    <!-- 52 -->
+    <!-- 53 -->
     <ScalarVariable name="waypoint[8].speed" valueReference="70" description="Route 5 (custom), waypoint 8: speed of the leg arriving at it" causality="parameter" variability="fixed">
       <Real start="0.7" unit="m/s" min="0.000001"/>
     </ScalarVariable>
-    <!-- 53 -->
+    <!-- 54 -->
     <ScalarVariable name="waypoint[8].dwell" valueReference="71" description="Route 5 (custom), waypoint 8: time the reference stands still at it (ignored at the last waypoint)" causality="parameter" variability="fixed">
       <Real start="0" unit="s" min="0"/>
     </ScalarVariable>
-    <!-- 54 -->
+    <!-- 55 -->
     <ScalarVariable name="formation[1].bx" valueReference="16" description="Formation offset b of robot 1 (B_t of eq 4.13)" causality="parameter" variability="fixed">
       <Real start="0" unit="m"/>
     </ScalarVariable>
-    <!-- 55 -->
+    <!-- 56 -->
     <ScalarVariable name="formation[1].by" valueReference="17" description="Formation offset b of robot 1 (B_t of eq 4.13)" causality="parameter" variability="fixed">
       <Real start="0" unit="m"/>
     </ScalarVariable>
-    <!-- 56 -->
+    <!-- 57 -->
     <ScalarVariable name="formation[2].bx" valueReference="18" description="Formation offset b of robot 2 (B_t of eq 4.13)" causality="parameter" variability="fixed">
       <Real start="3" unit="m"/>
     </ScalarVariable>
-    <!-- 57 -->
+    <!-- 58 -->
     <ScalarVariable name="formation[2].by" valueReference="19" description="Formation offset b of robot 2 (B_t of eq 4.13)" causality="parameter" variability="fixed">
       <Real start="0" unit="m"/>
     </ScalarVariable>
-    <!-- 58 -->
+    <!-- 59 -->
     <ScalarVariable name="formation[3].bx" valueReference="20" description="Formation offset b of robot 3 (B_t of eq 4.13)" causality="parameter" variability="fixed">
       <Real start="3" unit="m"/>
     </ScalarVariable>
-    <!-- 59 -->
+    <!-- 60 -->
     <ScalarVariable name="formation[3].by" valueReference="21" description="Formation offset b of robot 3 (B_t of eq 4.13)" causality="parameter" variability="fixed">
       <Real start="3" unit="m"/>
     </ScalarVariable>
-    <!-- 60 -->
+    <!-- 61 -->
     <ScalarVariable name="formation[4].bx" valueReference="22" description="Formation offset b of robot 4 (B_t of eq 4.13)" causality="parameter" variability="fixed">
       <Real start="0" unit="m"/>
     </ScalarVariable>
-    <!-- 61 -->
+    <!-- 62 -->
     <ScalarVariable name="formation[4].by" valueReference="23" description="Formation offset b of robot 4 (B_t of eq 4.13)" causality="parameter" variability="fixed">
       <Real start="3" unit="m"/>
     </ScalarVariable>
-    <!-- 62 -->
+    <!-- 63 -->
     <ScalarVariable name="robot[1].x" valueReference="100" description="Robot 1: true position along X" causality="output" variability="discrete" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 63 -->
+    <!-- 64 -->
     <ScalarVariable name="robot[1].y" valueReference="101" description="Robot 1: true position along Y" causality="output" variability="discrete" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 64 -->
+    <!-- 65 -->
     <ScalarVariable name="robot[1].theta" valueReference="102" description="Robot 1: true heading" causality="output" variability="discrete" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <!-- 65 -->
+    <!-- 66 -->
     <ScalarVariable name="robot[1].x_meas" valueReference="103" description="Robot 1: position sensor, X (true position plus sensor noise)" causality="output" variability="discrete" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 66 -->
+    <!-- 67 -->
     <ScalarVariable name="robot[1].y_meas" valueReference="104" description="Robot 1: position sensor, Y" causality="output" variability="discrete" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 67 -->
+    <!-- 68 -->
     <ScalarVariable name="robot[1].vx_odom" valueReference="105" description="Robot 1: velocity along X from wheel odometry and heading (independent of the position sensor; odometry_scale times the true one)" causality="output" variability="discrete" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <!-- 68 -->
+    <!-- 69 -->
     <ScalarVariable name="robot[1].vy_odom" valueReference="106" description="Robot 1: velocity along Y from wheel odometry and heading" causality="output" variability="discrete" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <!-- 69 -->
+    <!-- 70 -->
     <ScalarVariable name="robot[1].ref_x" valueReference="107" description="Robot 1: reference point of the local controller, X" causality="output" variability="discrete" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 70 -->
+    <!-- 71 -->
     <ScalarVariable name="robot[1].ref_y" valueReference="108" description="Robot 1: reference point of the local controller, Y" causality="output" variability="discrete" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 71 -->
+    <!-- 72 -->
     <ScalarVariable name="robot[2].x" valueReference="110" description="Robot 2: true position along X" causality="output" variability="discrete" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 72 -->
+    <!-- 73 -->
     <ScalarVariable name="robot[2].y" valueReference="111" description="Robot 2: true position along Y" causality="output" variability="discrete" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 73 -->
+    <!-- 74 -->
     <ScalarVariable name="robot[2].theta" valueReference="112" description="Robot 2: true heading" causality="output" variability="discrete" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <!-- 74 -->
+    <!-- 75 -->
     <ScalarVariable name="robot[2].x_meas" valueReference="113" description="Robot 2: position sensor, X (true position plus sensor noise)" causality="output" variability="discrete" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 75 -->
+    <!-- 76 -->
     <ScalarVariable name="robot[2].y_meas" valueReference="114" description="Robot 2: position sensor, Y" causality="output" variability="discrete" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 76 -->
+    <!-- 77 -->
     <ScalarVariable name="robot[2].vx_odom" valueReference="115" description="Robot 2: velocity along X from wheel odometry and heading (independent of the position sensor; odometry_scale times the true one)" causality="output" variability="discrete" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <!-- 77 -->
+    <!-- 78 -->
     <ScalarVariable name="robot[2].vy_odom" valueReference="116" description="Robot 2: velocity along Y from wheel odometry and heading" causality="output" variability="discrete" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <!-- 78 -->
+    <!-- 79 -->
     <ScalarVariable name="robot[2].ref_x" valueReference="117" description="Robot 2: reference point of the local controller, X" causality="output" variability="discrete" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 79 -->
+    <!-- 80 -->
     <ScalarVariable name="robot[2].ref_y" valueReference="118" description="Robot 2: reference point of the local controller, Y" causality="output" variability="discrete" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 80 -->
+    <!-- 81 -->
     <ScalarVariable name="robot[3].x" valueReference="120" description="Robot 3: true position along X" causality="output" variability="discrete" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 81 -->
+    <!-- 82 -->
     <ScalarVariable name="robot[3].y" valueReference="121" description="Robot 3: true position along Y" causality="output" variability="discrete" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 82 -->
+    <!-- 83 -->
     <ScalarVariable name="robot[3].theta" valueReference="122" description="Robot 3: true heading" causality="output" variability="discrete" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <!-- 83 -->
+    <!-- 84 -->
     <ScalarVariable name="robot[3].x_meas" valueReference="123" description="Robot 3: position sensor, X (true position plus sensor noise)" causality="output" variability="discrete" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 84 -->
+    <!-- 85 -->
     <ScalarVariable name="robot[3].y_meas" valueReference="124" description="Robot 3: position sensor, Y" causality="output" variability="discrete" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 85 -->
+    <!-- 86 -->
     <ScalarVariable name="robot[3].vx_odom" valueReference="125" description="Robot 3: velocity along X from wheel odometry and heading (independent of the position sensor; odometry_scale times the true one)" causality="output" variability="discrete" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <!-- 86 -->
+    <!-- 87 -->
     <ScalarVariable name="robot[3].vy_odom" valueReference="126" description="Robot 3: velocity along Y from wheel odometry and heading" causality="output" variability="discrete" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <!-- 87 -->
+    <!-- 88 -->
     <ScalarVariable name="robot[3].ref_x" valueReference="127" description="Robot 3: reference point of the local controller, X" causality="output" variability="discrete" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 88 -->
+    <!-- 89 -->
     <ScalarVariable name="robot[3].ref_y" valueReference="128" description="Robot 3: reference point of the local controller, Y" causality="output" variability="discrete" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 89 -->
+    <!-- 90 -->
     <ScalarVariable name="robot[4].x" valueReference="130" description="Robot 4: true position along X" causality="output" variability="discrete" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 90 -->
+    <!-- 91 -->
     <ScalarVariable name="robot[4].y" valueReference="131" description="Robot 4: true position along Y" causality="output" variability="discrete" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 91 -->
+    <!-- 92 -->
     <ScalarVariable name="robot[4].theta" valueReference="132" description="Robot 4: true heading" causality="output" variability="discrete" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <!-- 92 -->
+    <!-- 93 -->
     <ScalarVariable name="robot[4].x_meas" valueReference="133" description="Robot 4: position sensor, X (true position plus sensor noise)" causality="output" variability="discrete" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 93 -->
+    <!-- 94 -->
     <ScalarVariable name="robot[4].y_meas" valueReference="134" description="Robot 4: position sensor, Y" causality="output" variability="discrete" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 94 -->
+    <!-- 95 -->
     <ScalarVariable name="robot[4].vx_odom" valueReference="135" description="Robot 4: velocity along X from wheel odometry and heading (independent of the position sensor; odometry_scale times the true one)" causality="output" variability="discrete" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <!-- 95 -->
+    <!-- 96 -->
     <ScalarVariable name="robot[4].vy_odom" valueReference="136" description="Robot 4: velocity along Y from wheel odometry and heading" causality="output" variability="discrete" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <!-- 96 -->
+    <!-- 97 -->
     <ScalarVariable name="robot[4].ref_x" valueReference="137" description="Robot 4: reference point of the local controller, X" causality="output" variability="discrete" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 97 -->
+    <!-- 98 -->
     <ScalarVariable name="robot[4].ref_y" valueReference="138" description="Robot 4: reference point of the local controller, Y" causality="output" variability="discrete" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 98 -->
+    <!-- 99 -->
     <ScalarVariable name="link[1,1].x" valueReference="1110" description="Position x of robot 1 as received by robot 1's controller (its own position sensor)" causality="input" variability="discrete">
       <Real start="40" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
-    <!-- 99 -->
+    <!-- 100 -->
     <ScalarVariable name="link[1,1].y" valueReference="1111" description="Position y of robot 1 as received by robot 1's controller (its own position sensor)" causality="input" variability="discrete">
       <Real start="45" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
-    <!-- 100 -->
+    <!-- 101 -->
     <ScalarVariable name="link[1,2].x" valueReference="1120" description="Position x of robot 1 as received by robot 2's controller (robot 1)" causality="input" variability="discrete">
       <Real start="40" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
-    <!-- 101 -->
+    <!-- 102 -->
     <ScalarVariable name="link[1,2].y" valueReference="1121" description="Position y of robot 1 as received by robot 2's controller (robot 1)" causality="input" variability="discrete">
       <Real start="45" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
-    <!-- 102 -->
+    <!-- 103 -->
     <ScalarVariable name="link[2,2].x" valueReference="1220" description="Position x of robot 2 as received by robot 2's controller (its own position sensor)" causality="input" variability="discrete">
       <Real start="43" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
-    <!-- 103 -->
+    <!-- 104 -->
     <ScalarVariable name="link[2,2].y" valueReference="1221" description="Position y of robot 2 as received by robot 2's controller (its own position sensor)" causality="input" variability="discrete">
       <Real start="45" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
-    <!-- 104 -->
+    <!-- 105 -->
     <ScalarVariable name="link[3,2].x" valueReference="1320" description="Position x of robot 3 as received by robot 2's controller (robot 3)" causality="input" variability="discrete">
       <Real start="43" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
-    <!-- 105 -->
+    <!-- 106 -->
     <ScalarVariable name="link[3,2].y" valueReference="1321" description="Position y of robot 3 as received by robot 2's controller (robot 3)" causality="input" variability="discrete">
       <Real start="48" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
-    <!-- 106 -->
+    <!-- 107 -->
     <ScalarVariable name="link[4,2].x" valueReference="1420" description="Position x of robot 4 as received by robot 2's controller (robot 4)" causality="input" variability="discrete">
       <Real start="40" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
-    <!-- 107 -->
+    <!-- 108 -->
     <ScalarVariable name="link[4,2].y" valueReference="1421" description="Position y of robot 4 as received by robot 2's controller (robot 4)" causality="input" variability="discrete">
       <Real start="48" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
-    <!-- 108 -->
+    <!-- 109 -->
     <ScalarVariable name="link[1,3].x" valueReference="1130" description="Position x of robot 1 as received by robot 3's controller (robot 1)" causality="input" variability="discrete">
       <Real start="40" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
-    <!-- 109 -->
+    <!-- 110 -->
     <ScalarVariable name="link[1,3].y" valueReference="1131" description="Position y of robot 1 as received by robot 3's controller (robot 1)" causality="input" variability="discrete">
       <Real start="45" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
-    <!-- 110 -->
+    <!-- 111 -->
     <ScalarVariable name="link[2,3].x" valueReference="1230" description="Position x of robot 2 as received by robot 3's controller (robot 2)" causality="input" variability="discrete">
       <Real start="43" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
-    <!-- 111 -->
+    <!-- 112 -->
     <ScalarVariable name="link[2,3].y" valueReference="1231" description="Position y of robot 2 as received by robot 3's controller (robot 2)" causality="input" variability="discrete">
       <Real start="45" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
-    <!-- 112 -->
+    <!-- 113 -->
     <ScalarVariable name="link[3,3].x" valueReference="1330" description="Position x of robot 3 as received by robot 3's controller (its own position sensor)" causality="input" variability="discrete">
       <Real start="43" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
-    <!-- 113 -->
+    <!-- 114 -->
     <ScalarVariable name="link[3,3].y" valueReference="1331" description="Position y of robot 3 as received by robot 3's controller (its own position sensor)" causality="input" variability="discrete">
       <Real start="48" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
-    <!-- 114 -->
+    <!-- 115 -->
     <ScalarVariable name="link[4,3].x" valueReference="1430" description="Position x of robot 4 as received by robot 3's controller (robot 4)" causality="input" variability="discrete">
       <Real start="40" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
-    <!-- 115 -->
+    <!-- 116 -->
     <ScalarVariable name="link[4,3].y" valueReference="1431" description="Position y of robot 4 as received by robot 3's controller (robot 4)" causality="input" variability="discrete">
       <Real start="48" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
-    <!-- 116 -->
+    <!-- 117 -->
     <ScalarVariable name="link[1,4].x" valueReference="1140" description="Position x of robot 1 as received by robot 4's controller (robot 1)" causality="input" variability="discrete">
       <Real start="40" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
-    <!-- 117 -->
+    <!-- 118 -->
     <ScalarVariable name="link[1,4].y" valueReference="1141" description="Position y of robot 1 as received by robot 4's controller (robot 1)" causality="input" variability="discrete">
       <Real start="45" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
-    <!-- 118 -->
+    <!-- 119 -->
     <ScalarVariable name="link[2,4].x" valueReference="1240" description="Position x of robot 2 as received by robot 4's controller (robot 2)" causality="input" variability="discrete">
       <Real start="43" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
-    <!-- 119 -->
+    <!-- 120 -->
     <ScalarVariable name="link[2,4].y" valueReference="1241" description="Position y of robot 2 as received by robot 4's controller (robot 2)" causality="input" variability="discrete">
       <Real start="45" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
-    <!-- 120 -->
+    <!-- 121 -->
     <ScalarVariable name="link[3,4].x" valueReference="1340" description="Position x of robot 3 as received by robot 4's controller (robot 3)" causality="input" variability="discrete">
       <Real start="43" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
-    <!-- 121 -->
+    <!-- 122 -->
     <ScalarVariable name="link[3,4].y" valueReference="1341" description="Position y of robot 3 as received by robot 4's controller (robot 3)" causality="input" variability="discrete">
       <Real start="48" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
-    <!-- 122 -->
+    <!-- 123 -->
     <ScalarVariable name="link[4,4].x" valueReference="1440" description="Position x of robot 4 as received by robot 4's controller (its own position sensor)" causality="input" variability="discrete">
       <Real start="40" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
-    <!-- 123 -->
+    <!-- 124 -->
     <ScalarVariable name="link[4,4].y" valueReference="1441" description="Position y of robot 4 as received by robot 4's controller (its own position sensor)" causality="input" variability="discrete">
       <Real start="48" unit="m" min="-1000000" max="1000000"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="62" dependencies=""/>
       <Unknown index="63" dependencies=""/>
       <Unknown index="64" dependencies=""/>
       <Unknown index="65" dependencies=""/>
@@ -553,9 +556,9 @@
       <Unknown index="95" dependencies=""/>
       <Unknown index="96" dependencies=""/>
       <Unknown index="97" dependencies=""/>
+      <Unknown index="98" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="62"/>
       <Unknown index="63"/>
       <Unknown index="64"/>
       <Unknown index="65"/>
@@ -591,6 +594,7 @@
       <Unknown index="95"/>
       <Unknown index="96"/>
       <Unknown index="97"/>
+      <Unknown index="98"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,6 +1,8 @@
 //! Replays a campaign trace's attacked measurement (and rate) through the mitigator with
 //! its defaults and prints, sample by sample, what it makes of it: the attack, the output
-//! and the forecast against the genuine measurement, the status and the score. The
+//! and the forecast against the genuine measurement, the status and the score, and, signal
+//! only in alarm, the plausibility envelope's edges against it (where the genuine
+//! measurement lies beyond an edge, the plant moved outside the envelope's hypotheses). The
 //! closed loop is not re-run: the measurements are the trace's, so the evaluations are
 //! the FMU's own in that run.
 //!
@@ -56,13 +58,15 @@ fn replay(args: &[String]) -> Result<(), String> {
     let ts = cfg.ar.rate_gain;
     let mut m = Mitigator::new(cfg).map_err(|e| e.to_string())?;
     println!("{}", doc["case"].as_str().unwrap_or(""));
-    println!("t [s], genuine y, attack, output − y, forecast − y, rate, status, score");
+    println!("t [s], genuine y, attack, output − y, forecast − y, rate, status, score, envelope lo − y, hi − y");
     for k in 0..to {
         let u = if use_aux { rate[k] } else { 0.0 };
         let e = m.step(attacked[k], u);
+        // The envelope from the gate the sample was judged with, as committed.
+        let (lo, hi) = m.envelope(&m.export_state().gate).unwrap_or((f64::NAN, f64::NAN));
         if k >= from {
             println!(
-                "{:.2}, {:.4}, {:.4}, {:.4}, {:.4}, {:.4}, {:?}, {:.1}",
+                "{:.2}, {:.4}, {:.4}, {:.4}, {:.4}, {:.4}, {:?}, {:.1}, {:.3}, {:.3}",
                 k as f64 * ts,
                 y[k],
                 attacked[k] - y[k],
@@ -70,7 +74,9 @@ fn replay(args: &[String]) -> Result<(), String> {
                 e.prediction - y[k],
                 u,
                 e.status,
-                e.score
+                e.score,
+                lo - y[k],
+                hi - y[k]
             );
         }
     }

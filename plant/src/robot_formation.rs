@@ -5,7 +5,9 @@
 //! wheel speeds (eq 4.3), limited to `wheel_speed_max` by scaling both wheels alike (the
 //! path curvature is kept), and mapped back to `v = R/2·(ω_R + ω_L)`,
 //! `ω = R/O·(ω_R − ω_L)` (eq 4.2; the paper's second line is garbled, this is its
-//! inverse of eq 4.3).
+//! inverse of eq 4.3). With `limit_desired_speed` (default false, the paper's law) the
+//! desired speed is first limited to the top speed, so that a reference point far off
+//! does not take the turn away (see `RobotFormation::command`).
 //!
 //! Each robot tracks a reference point `r` with a local controller: the desired velocity
 //! `ṙ + k_p·(r − p̂)` from its own measured position `p̂ = link[i,i]`, driven at the
@@ -110,6 +112,7 @@ mod vr {
     pub const WAYPOINT_COUNT: u32 = 32;
     pub const ODOMETRY_SCALE: u32 = 33;
     pub const PATROL_LAPS: u32 = 34;
+    pub const LIMIT_DESIRED_SPEED: u32 = 35;
     /// `waypoint[k].<field>` = WAYPOINT_BASE + 4(k−1) + field (x, y, speed, dwell).
     pub const WAYPOINT_BASE: u32 = 40;
     /// `robot[i].<field>` = OUTPUT_BASE + 10(i−1) + field index.
@@ -453,6 +456,9 @@ struct Params {
     noise_std: f64,
     /// The wheel odometry reports this times the robots' true velocity.
     odometry_scale: f64,
+    /// The local controller limits the desired speed to the top speed before the heading
+    /// law (false: the paper's law alone, both wheels scaled alike).
+    limit_desired_speed: bool,
     seed: i32,
     formation: [[f64; 2]; N],
     route: i32,
@@ -589,12 +595,22 @@ impl RobotFormation {
     }
 
     /// Wheel-speed commands (eq 4.3) for a desired velocity, limited, mapped back (eq 4.2).
+    /// The heading law's turn rate does not grow with the desired speed, its forward speed
+    /// does: scaled back to `wheel_speed_max` alike, a desired speed far above the top
+    /// speed leaves almost no turn, and a robot whose reference point ran far off drives
+    /// nearly straight, ever farther from it. `limit_desired_speed` takes the top speed
+    /// off the desired speed first, which keeps the turn.
     fn command(&self, theta: f64, vd: [f64; 2]) -> (f64, f64) {
         let p = &self.p;
         let speed = vd[0].hypot(vd[1]);
         if speed < 1e-12 {
             return (0.0, 0.0);
         }
+        let speed = if p.limit_desired_speed {
+            speed.min(p.wheel_radius * p.wheel_speed_max)
+        } else {
+            speed
+        };
         let err = wrap(vd[1].atan2(vd[0]) - theta);
         let v = speed * err.cos();
         let omega = p.heading_gain * err;
@@ -706,6 +722,7 @@ fn default_params() -> Params {
         heading_gain: 4.0,
         noise_std: 0.0,
         odometry_scale: 1.0,
+        limit_desired_speed: false,
         seed: 1,
         formation: FORMATION,
         route: 0,
@@ -747,6 +764,7 @@ impl FmuModel for RobotFormation {
             Variable::real_parameter("noise_std", vr::NOISE_STD, d.noise_std, "m", "Standard deviation of the Gaussian position-sensor noise").real_range(Some(0.0), None),
             Variable::integer_parameter("seed", vr::SEED, d.seed, "Seed of the sensor noise"),
             Variable::real_parameter("odometry_scale", vr::ODOMETRY_SCALE, d.odometry_scale, "1", "Scale error of the wheel odometry: vx_odom and vy_odom are this times the true velocity (1 = exact; 0.98 = a wheel radius taken 2 % too small)").real_range(Some(1e-6), None),
+            Variable::boolean_parameter("limit_desired_speed", vr::LIMIT_DESIRED_SPEED, d.limit_desired_speed, "Local controller: limit the desired speed to the top speed (wheel_radius times wheel_speed_max) before the heading law, so that a reference point far off keeps the turn towards it. false = the paper's law alone: both wheels scaled alike, the path's curvature kept, which under a desired speed far above the top speed leaves almost no turn, and a follower driven far off can drive away for good (README, \"Further draws\")"),
             Variable::integer_parameter("route", vr::ROUTE, d.route, ROUTE_DESCRIPTION).integer_range(Some(0), Some(5)),
             Variable::real_parameter("route_accel", vr::ROUTE_ACCEL, d.route_accel, "m/s2", "Acceleration limit of the leader's reference speed on routes 1-5 (start from rest, speed changes, braking to rest at every dwell and at the end)").real_range(Some(1e-6), None),
             Variable::integer_parameter("patrol_laps", vr::PATROL_LAPS, d.patrol_laps, "Route 4 (patrol): laps of the rectangle, each about 90.7 s with a 5 s dwell at its end (7: about 635 s; 318: a working day of 8 h)").integer_range(Some(1), Some(MAX_PATROL_LAPS)),
@@ -935,6 +953,15 @@ impl FmuModel for RobotFormation {
         // Parameters move the route and the initial poses; the state is rebuilt until the
         // run starts.
         self.rebuild();
+        Ok(())
+    }
+
+    fn get_boolean(&self, _r: u32) -> bool {
+        self.p.limit_desired_speed
+    }
+
+    fn set_boolean(&mut self, _r: u32, value: bool) -> Result<(), ModelError> {
+        self.p.limit_desired_speed = value;
         Ok(())
     }
 

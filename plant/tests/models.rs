@@ -238,3 +238,41 @@ fn chirp_sweeps_from_f0_to_f1_and_replay_replays() {
         r[120]
     );
 }
+
+/// Robot 2's heading after one sample in which its controller receives the leader's y
+/// 1000 m off (every other link genuine), with and without `limit_desired_speed`.
+fn heading_change_after_a_far_reference(limit: bool) -> f64 {
+    let vars = RobotFormation::variables();
+    let mut m = start::<RobotFormation>(|m| m.set_boolean(vr_of(&vars, "limit_desired_speed"), limit).unwrap());
+    for (j, i) in links() {
+        for axis in 0..2 {
+            let meas = m.get_real(output_vr(j, if axis == 0 { "x" } else { "y" }));
+            m.set_real(link_vr(j, i, axis), meas).unwrap();
+        }
+    }
+    let far = m.get_real(link_vr(0, 1, 1)) + 1000.0;
+    m.set_real(link_vr(0, 1, 1), far).unwrap();
+    let before = m.get_real(output_vr(1, "theta"));
+    m.do_step(0.0, 0.05, &NoLog).unwrap();
+    (m.get_real(output_vr(1, "theta")) - before).abs()
+}
+
+#[test]
+fn a_far_reference_point_keeps_the_turn_only_with_the_desired_speed_limited() {
+    // The paper's law scales both wheels back alike: the desired speed of hundreds of m/s
+    // leaves the turn towards the reference a few hundredths of what it would be.
+    let (paper, limited) = (
+        heading_change_after_a_far_reference(false),
+        heading_change_after_a_far_reference(true),
+    );
+    // Measured: 0.2486 rad (the heading gain's 4/s times the 1.24 rad heading error, over
+    // one 0.05 s sample) against 0.0013 rad.
+    assert!(
+        (limited - 0.2486).abs() < 1e-3,
+        "the limited law turns: {limited} rad in one sample"
+    );
+    assert!(
+        (paper - 0.0013).abs() < 1e-4,
+        "the paper's law barely turns: {paper} rad against {limited} rad"
+    );
+}

@@ -1,11 +1,11 @@
-//! `cargo xtask campaign [--smoke] [--held-out | --drawn-routes] [--out DIR] [--threads N] [--set NAME=VALUE]...
+//! `cargo xtask campaign [--smoke] [--held-out | --drawn-routes | --draw K] [--out DIR] [--threads N] [--set NAME=VALUE]...
 //! [--plant-set NAME=VALUE]... [--noise-std M] [--oracle N,N,... [--oracle-hop H] [--oracle-lookahead L]
 //! [--oracle-judge output|deviation]]`: runs the no-harm campaign
 //! (`fdi-campaign`; `--set` gives FdiMitigation a parameter value; `--noise-std` sets every
 //! run's position-sensor noise, the twins' included; `--oracle` runs every
 //! mitigated run as the per-hop oracle over those `forecaster` values), writes `DIR/attacked.csv`, `DIR/clean.csv` and `DIR/summary.md`
 //! (default `DIR` = `out/campaign`, `out/campaign-smoke`, `out/campaign-held-out`,
-//! `out/campaign-drawn-routes` or `out/campaign-drawn-smoke`; on drawn routes `DIR/routes.csv`
+//! `out/campaign-drawn-routes`, `out/campaign-drawn-smoke` or `out/campaign-draw-K`; on drawn routes `DIR/routes.csv`
 //! too) and prints the summary.
 //! `cargo xtask campaign --trace N FILE [--full] [--set NAME=VALUE]... [--oracle ...]` writes smoke (or full-campaign) case N's
 //! setup and its mitigated run (the oracle's, with `--oracle`), sample by sample, with the attacked robot's deviation from
@@ -89,6 +89,12 @@ pub struct CampaignArgs {
     /// which the defaults were chosen (default out/campaign-drawn-routes).
     #[arg(long)]
     drawn_routes: bool,
+    /// The full matrix on 8 routes of further draw K (K >= 3; draw 1 is --drawn-routes,
+    /// draw 2 --drawn-routes --held-out), drawn as those are, on seeds 1, 2, 3 (default
+    /// out/campaign-draw-K): as many more routes as one cares to run.
+    #[arg(long, value_name = "K", conflicts_with_all = ["smoke", "held_out", "drawn_routes"],
+          value_parser = clap::value_parser!(u32).range(i64::from(fdi_campaign::drawn::FIRST_FURTHER)..))]
+    draw: Option<u32>,
     /// Output folder (default out/campaign, or out/campaign-smoke).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -204,32 +210,35 @@ pub fn main(args: CampaignArgs, root: &Path) -> Result<(), String> {
         let n = trace_args[0]
             .parse()
             .map_err(|e| format!("--trace needs a case number, got {:?}: {e}", trace_args[0]))?;
-        let scope = match (args.full, args.held_out, args.drawn_routes) {
-            (_, true, true) => Scope::DrawnHeldOut,
-            (_, true, false) => Scope::HeldOut,
-            (true, _, true) => Scope::DrawnRoutes,
-            (false, _, true) => Scope::DrawnSmoke,
-            (true, false, false) => Scope::Full,
-            (false, false, false) => Scope::Smoke,
+        let scope = match (args.draw, args.full, args.held_out, args.drawn_routes) {
+            (Some(k), ..) => Scope::FurtherDraw(k),
+            (None, _, true, true) => Scope::DrawnHeldOut,
+            (None, _, true, false) => Scope::HeldOut,
+            (None, true, _, true) => Scope::DrawnRoutes,
+            (None, false, _, true) => Scope::DrawnSmoke,
+            (None, true, false, false) => Scope::Full,
+            (None, false, false, false) => Scope::Smoke,
         };
         return trace(n, Path::new(&trace_args[1]), scope, &options);
     }
-    let (scope, name) = match (args.smoke, args.held_out, args.drawn_routes) {
-        (true, _, true) => (Scope::DrawnSmoke, "drawn routes, smoke"),
-        (true, _, false) => (Scope::Smoke, "smoke"),
-        (false, true, true) => (Scope::DrawnHeldOut, "drawn routes, held out"),
-        (false, true, false) => (Scope::HeldOut, "held-out"),
-        (false, false, true) => (Scope::DrawnRoutes, "drawn routes"),
-        (false, false, false) => (Scope::Full, "full"),
+    let (scope, name) = match (args.draw, args.smoke, args.held_out, args.drawn_routes) {
+        (Some(k), ..) => (Scope::FurtherDraw(k), format!("draw {k}")),
+        (None, true, _, true) => (Scope::DrawnSmoke, "drawn routes, smoke".into()),
+        (None, true, _, false) => (Scope::Smoke, "smoke".into()),
+        (None, false, true, true) => (Scope::DrawnHeldOut, "drawn routes, held out".into()),
+        (None, false, true, false) => (Scope::HeldOut, "held-out".into()),
+        (None, false, false, true) => (Scope::DrawnRoutes, "drawn routes".into()),
+        (None, false, false, false) => (Scope::Full, "full".into()),
     };
     let out = args.out.unwrap_or_else(|| {
         root.join(match scope {
-            Scope::Smoke => "out/campaign-smoke",
-            Scope::HeldOut => "out/campaign-held-out",
-            Scope::Full => "out/campaign",
-            Scope::DrawnRoutes => "out/campaign-drawn-routes",
-            Scope::DrawnSmoke => "out/campaign-drawn-smoke",
-            Scope::DrawnHeldOut => "out/campaign-drawn-held-out",
+            Scope::Smoke => "out/campaign-smoke".to_string(),
+            Scope::HeldOut => "out/campaign-held-out".to_string(),
+            Scope::Full => "out/campaign".to_string(),
+            Scope::DrawnRoutes => "out/campaign-drawn-routes".to_string(),
+            Scope::DrawnSmoke => "out/campaign-drawn-smoke".to_string(),
+            Scope::DrawnHeldOut => "out/campaign-drawn-held-out".to_string(),
+            Scope::FurtherDraw(k) => format!("out/campaign-draw-{k}"),
         })
     });
     std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
@@ -238,12 +247,17 @@ pub fn main(args: CampaignArgs, root: &Path) -> Result<(), String> {
     let elapsed = start.elapsed().as_secs_f64();
     write(&out.join("attacked.csv"), &report::attacked_csv(&results))?;
     write(&out.join("clean.csv"), &report::clean_csv(&results))?;
-    let routes_line = if matches!(scope, Scope::DrawnRoutes | Scope::DrawnSmoke | Scope::DrawnHeldOut) {
+    let routes_line = if matches!(
+        scope,
+        Scope::DrawnRoutes | Scope::DrawnSmoke | Scope::DrawnHeldOut | Scope::FurtherDraw(_)
+    ) {
         write(&out.join("routes.csv"), &report::routes_csv(&matrix::routes(scope)))?;
-        let draw = if scope == Scope::DrawnHeldOut {
-            "`--drawn-routes --held-out`: the held-out draw, which no setting was chosen on"
-        } else {
-            "`--drawn-routes`"
+        let draw = match scope {
+            Scope::DrawnHeldOut => {
+                "`--drawn-routes --held-out`: the held-out draw, which no setting was chosen on".to_string()
+            }
+            Scope::FurtherDraw(k) => format!("`--draw {k}`: a further draw, which no setting was chosen on"),
+            _ => "`--drawn-routes`".to_string(),
         };
         format!(
             "Routes: {} drawn at random ({draw}; the same in every run; `routes.csv` lists their waypoints), not the five presets.\n\n",

@@ -5,8 +5,9 @@
 //! Its length and its maneuver instant come from the leader's reference on the plant
 //! itself, not from a formula of the route's own.
 
+use std::collections::BTreeMap;
 use std::f64::consts::PI;
-use std::sync::OnceLock;
+use std::sync::{Mutex, OnceLock};
 
 use fdi_rng::{stream_seed, Rng};
 use plant::robot_formation::CUSTOM_WAYPOINTS;
@@ -21,6 +22,12 @@ const SEED: u64 = 20_261_224;
 /// The held-out draw's seed ([`Scope::DrawnHeldOut`](crate::matrix::Scope::DrawnHeldOut)):
 /// routes no setting was chosen on, drawn as the others are.
 const HELD_OUT_SEED: u64 = 777;
+/// Further draws ([`Scope::FurtherDraw`](crate::matrix::Scope::FurtherDraw)): draw K ≥ 3
+/// comes from stream K of this seed, its routes drawn as the others are. No setting was
+/// chosen on any of them.
+const FURTHER_SEED: u64 = 4_224;
+/// The first further draw's number (1 and 2 are the drawn routes and the held-out draw).
+pub const FIRST_FURTHER: u32 = 3;
 /// Where every drawn route starts (`start_x`, `start_y`, set explicitly; RobotFormation's
 /// defaults, where the followers' formation starts around).
 pub const START: [f64; 2] = [40.0, 45.0];
@@ -178,6 +185,25 @@ pub fn held_out_routes() -> &'static [Route] {
     ROUTES.get_or_init(|| timed_draw(HELD_OUT_SEED, &HELD_OUT_NAMES))
 }
 
+/// The [`COUNT`] routes of further draw `draw` (≥ [`FIRST_FURTHER`]), named "draw K.k",
+/// timed as [`routes`] are (drawn and timed once per process and draw).
+pub fn further_routes(draw: u32) -> Vec<Route> {
+    assert!(
+        draw >= FIRST_FURTHER,
+        "further draws start at {FIRST_FURTHER}, got {draw}"
+    );
+    static DRAWS: Mutex<BTreeMap<u32, &'static [Route]>> = Mutex::new(BTreeMap::new());
+    let mut draws = DRAWS.lock().unwrap_or_else(|e| e.into_inner());
+    let routes = draws.entry(draw).or_insert_with(|| {
+        let names: Vec<&'static str> = (1..=COUNT)
+            .map(|k| &*Box::leak(format!("draw {draw}.{k}").into_boxed_str()))
+            .collect();
+        let names: [&'static str; COUNT] = names.try_into().expect("COUNT names");
+        Box::leak(timed_draw(stream_seed(FURTHER_SEED, u64::from(draw)), &names).into_boxed_slice())
+    });
+    routes.to_vec()
+}
+
 fn timed_draw(seed: u64, names: &[&'static str; COUNT]) -> Vec<Route> {
     names
         .iter()
@@ -211,6 +237,9 @@ mod tests {
         }
         assert_ne!(draw(0), draw(1));
         assert_ne!(draw(0), draw_from(HELD_OUT_SEED, 0));
+        let further = draw_from(stream_seed(FURTHER_SEED, u64::from(FIRST_FURTHER)), 0);
+        assert_ne!(draw(0), further);
+        assert_ne!(draw_from(HELD_OUT_SEED, 0), further);
     }
 
     #[test]

@@ -234,6 +234,9 @@ pub enum Scope {
     /// The test suite's subset of [`Scope::DrawnRoutes`]: the two drawn routes whose first
     /// leg is fast (drawn 5 and drawn 8, where the robots still speed up at 3 s), one seed.
     DrawnSmoke,
+    /// [`Scope::DrawnRoutes`] on further draw K ≥ 3 ([`crate::drawn::further_routes`]):
+    /// more geometry no setting was chosen on, as many draws as one cares to run.
+    FurtherDraw(u32),
 }
 
 pub fn routes(scope: Scope) -> Vec<Route> {
@@ -243,12 +246,13 @@ pub fn routes(scope: Scope) -> Vec<Route> {
         Scope::DrawnRoutes => crate::drawn::routes().to_vec(),
         Scope::DrawnHeldOut => crate::drawn::held_out_routes().to_vec(),
         Scope::DrawnSmoke => crate::drawn::SMOKE.iter().map(|&k| crate::drawn::routes()[k]).collect(),
+        Scope::FurtherDraw(k) => crate::drawn::further_routes(k),
     }
 }
 
 pub fn seeds(scope: Scope) -> Vec<i32> {
     match scope {
-        Scope::Full | Scope::DrawnRoutes | Scope::DrawnHeldOut => SEEDS.to_vec(),
+        Scope::Full | Scope::DrawnRoutes | Scope::DrawnHeldOut | Scope::FurtherDraw(_) => SEEDS.to_vec(),
         Scope::Smoke | Scope::DrawnSmoke => vec![SEEDS[0]],
         Scope::HeldOut => HELD_OUT_SEEDS.to_vec(),
     }
