@@ -20,13 +20,13 @@ NO_ENVELOPE = {"max_mitigation": 10.0, "accel_limit": 0.0}
 
 # Largest deviation of the attacked robot from the no-attack run [m], from the demo.
 REFERENCE = {
-    (1, "attacked"): 1.359,
+    (1, "attacked"): 1.361,
     (1, "mitigated"): 0.007,
     (1, "mitigated, long free run"): 0.007,
     (1, "mitigated, signal only"): 0.582,
     (1, "mitigated, signal only, long free run"): 0.582,
-    (2, "attacked"): 1.410,
-    (2, "mitigated"): 0.417,
+    (2, "attacked"): 1.416,
+    (2, "mitigated"): 0.370,
     (2, "mitigated, long free run"): 0.321,
     (2, "mitigated, long free run, no envelope"): 0.042,
 }

@@ -5,9 +5,9 @@
 //! wheel speeds (eq 4.3), limited to `wheel_speed_max` by scaling both wheels alike (the
 //! path curvature is kept), and mapped back to `v = R/2·(ω_R + ω_L)`,
 //! `ω = R/O·(ω_R − ω_L)` (eq 4.2; the paper's second line is garbled, this is its
-//! inverse of eq 4.3). With `limit_desired_speed` (default false, the paper's law) the
-//! desired speed is first limited to the top speed, so that a reference point far off
-//! does not take the turn away (see `RobotFormation::command`).
+//! inverse of eq 4.3). With `limit_desired_speed` (default true) the desired speed is
+//! first limited to the top speed, so that a reference point far off does not take the
+//! turn away (see `RobotFormation::command`); false scales the wheels alone.
 //!
 //! Each robot tracks a reference point `r` with a local controller: the desired velocity
 //! `ṙ + k_p·(r − p̂)` from its own measured position `p̂ = link[i,i]`, driven at the
@@ -457,7 +457,7 @@ struct Params {
     /// The wheel odometry reports this times the robots' true velocity.
     odometry_scale: f64,
     /// The local controller limits the desired speed to the top speed before the heading
-    /// law (false: the paper's law alone, both wheels scaled alike).
+    /// law (false: the wheel limit alone, both wheels scaled alike).
     limit_desired_speed: bool,
     seed: i32,
     formation: [[f64; 2]; N],
@@ -722,7 +722,7 @@ fn default_params() -> Params {
         heading_gain: 4.0,
         noise_std: 0.0,
         odometry_scale: 1.0,
-        limit_desired_speed: false,
+        limit_desired_speed: true,
         seed: 1,
         formation: FORMATION,
         route: 0,
@@ -764,7 +764,7 @@ impl FmuModel for RobotFormation {
             Variable::real_parameter("noise_std", vr::NOISE_STD, d.noise_std, "m", "Standard deviation of the Gaussian position-sensor noise").real_range(Some(0.0), None),
             Variable::integer_parameter("seed", vr::SEED, d.seed, "Seed of the sensor noise"),
             Variable::real_parameter("odometry_scale", vr::ODOMETRY_SCALE, d.odometry_scale, "1", "Scale error of the wheel odometry: vx_odom and vy_odom are this times the true velocity (1 = exact; 0.98 = a wheel radius taken 2 % too small)").real_range(Some(1e-6), None),
-            Variable::boolean_parameter("limit_desired_speed", vr::LIMIT_DESIRED_SPEED, d.limit_desired_speed, "Local controller: limit the desired speed to the top speed (wheel_radius times wheel_speed_max) before the heading law, so that a reference point far off keeps the turn towards it. false = the paper's law alone: both wheels scaled alike, the path's curvature kept, which under a desired speed far above the top speed leaves almost no turn, and a follower driven far off can drive away for good (README, \"Further draws\")"),
+            Variable::boolean_parameter("limit_desired_speed", vr::LIMIT_DESIRED_SPEED, d.limit_desired_speed, "Local controller: limit the desired speed to the top speed (wheel_radius times wheel_speed_max) before the heading law, so that a reference point far off keeps the turn towards it (default). false = the wheel limit alone: both wheels scaled alike, the path's curvature kept, which under a desired speed far above the top speed leaves almost no turn, and a follower driven far off can drive away for good (README, \"Further draws\")"),
             Variable::integer_parameter("route", vr::ROUTE, d.route, ROUTE_DESCRIPTION).integer_range(Some(0), Some(5)),
             Variable::real_parameter("route_accel", vr::ROUTE_ACCEL, d.route_accel, "m/s2", "Acceleration limit of the leader's reference speed on routes 1-5 (start from rest, speed changes, braking to rest at every dwell and at the end)").real_range(Some(1e-6), None),
             Variable::integer_parameter("patrol_laps", vr::PATROL_LAPS, d.patrol_laps, "Route 4 (patrol): laps of the rectangle, each about 90.7 s with a 5 s dwell at its end (7: about 635 s; 318: a working day of 8 h)").integer_range(Some(1), Some(MAX_PATROL_LAPS)),

@@ -240,10 +240,15 @@ fn chirp_sweeps_from_f0_to_f1_and_replay_replays() {
 }
 
 /// Robot 2's heading after one sample in which its controller receives the leader's y
-/// 1000 m off (every other link genuine), with and without `limit_desired_speed`.
-fn heading_change_after_a_far_reference(limit: bool) -> f64 {
+/// 1000 m off (every other link genuine), with and without `limit_desired_speed` (None: the
+/// default).
+fn heading_change_after_a_far_reference(limit: Option<bool>) -> f64 {
     let vars = RobotFormation::variables();
-    let mut m = start::<RobotFormation>(|m| m.set_boolean(vr_of(&vars, "limit_desired_speed"), limit).unwrap());
+    let mut m = start::<RobotFormation>(|m| {
+        if let Some(limit) = limit {
+            m.set_boolean(vr_of(&vars, "limit_desired_speed"), limit).unwrap()
+        }
+    });
     for (j, i) in links() {
         for axis in 0..2 {
             let meas = m.get_real(output_vr(j, if axis == 0 { "x" } else { "y" }));
@@ -259,11 +264,16 @@ fn heading_change_after_a_far_reference(limit: bool) -> f64 {
 
 #[test]
 fn a_far_reference_point_keeps_the_turn_only_with_the_desired_speed_limited() {
-    // The paper's law scales both wheels back alike: the desired speed of hundreds of m/s
-    // leaves the turn towards the reference a few hundredths of what it would be.
-    let (paper, limited) = (
-        heading_change_after_a_far_reference(false),
-        heading_change_after_a_far_reference(true),
+    // The wheel limit alone scales both wheels back alike: the desired speed of hundreds
+    // of m/s leaves the turn towards the reference a few hundredths of what it would be.
+    let (alone, limited) = (
+        heading_change_after_a_far_reference(Some(false)),
+        heading_change_after_a_far_reference(Some(true)),
+    );
+    assert_eq!(
+        heading_change_after_a_far_reference(None),
+        limited,
+        "the default limits"
     );
     // Measured: 0.2486 rad (the heading gain's 4/s times the 1.24 rad heading error, over
     // one 0.05 s sample) against 0.0013 rad.
@@ -272,7 +282,7 @@ fn a_far_reference_point_keeps_the_turn_only_with_the_desired_speed_limited() {
         "the limited law turns: {limited} rad in one sample"
     );
     assert!(
-        (paper - 0.0013).abs() < 1e-4,
-        "the paper's law barely turns: {paper} rad against {limited} rad"
+        (alone - 0.0013).abs() < 1e-4,
+        "the wheel limit alone barely turns: {alone} rad against {limited} rad"
     );
 }

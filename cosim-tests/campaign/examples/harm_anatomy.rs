@@ -2,10 +2,12 @@
 //! unmitigated against its no-attack twin, and how much the unmitigated run's largest
 //! deviation moves when its measurement is nudged for one sample.
 //!
-//! `cargo run --release -p fdi-campaign --example harm_anatomy -- N [--held-out | --drawn-routes] [--rule-before] [NUDGE_M] [EVERY_S]`
+//! `cargo run --release -p fdi-campaign --example harm_anatomy -- N [--held-out | --drawn-routes] [--rule-before] [--wheel-limit-alone] [NUDGE_M] [EVERY_S]`
 //! runs case N of the full (or held-out, or drawn routes') matrix (the rows of `out/campaign/attacked.csv`)
 //! at the defaults, or with `--rule-before` as the campaign's `--set follow_at_plant_pace=false
-//! --set max_mitigation=2` (the envelope judging the measurement itself, for 2 s),
+//! --set max_mitigation=2` (the envelope judging the measurement itself, for 2 s), and with
+//! `--wheel-limit-alone` as its `--plant-set limit_desired_speed=false` (the plant's default
+//! before the desired speed was limited; the twin keeps the default),
 //! and prints, every second from the attack's start, the deviation from the twin (x, y)
 //! of both runs and the status of the mitigation; then the unmitigated run again with a
 //! one-sample bias of ±NUDGE_M (default 0.001 m) added after the attack at every EVERY_S
@@ -28,9 +30,10 @@ fn main() {
     let held_out = args.iter().any(|a| a == "--held-out");
     let drawn = args.iter().any(|a| a == "--drawn-routes");
     let rule_before = args.iter().any(|a| a == "--rule-before");
+    let wheel_limit_alone = args.iter().any(|a| a == "--wheel-limit-alone");
     let rest: Vec<&String> = args
         .iter()
-        .filter(|a| !["--held-out", "--drawn-routes", "--rule-before"].contains(&a.as_str()))
+        .filter(|a| !["--held-out", "--drawn-routes", "--rule-before", "--wheel-limit-alone"].contains(&a.as_str()))
         .collect();
     let n: usize = rest.first().expect("a case number").parse().expect("a case number");
     let nudge: f64 = rest.get(1).map_or(0.001, |a| a.parse().expect("a nudge in m"));
@@ -44,16 +47,23 @@ fn main() {
     let case = cases(scope).into_iter().nth(n).expect("a case of the matrix");
     let robot = case.link.link.attacked_robot();
     let twin = run(&twin_setup(&case.route, case.seed, fdi_campaign::matrix::NOISE_STD)).expect("the twin");
-    let options = if rule_before {
-        Options {
-            mitigation: vec![
-                ("follow_at_plant_pace", Value::Bool(false)),
-                ("max_mitigation", Value::Real(2.0)),
-            ],
-            ..Options::default()
-        }
+    let mitigation = if rule_before {
+        vec![
+            ("follow_at_plant_pace", Value::Bool(false)),
+            ("max_mitigation", Value::Real(2.0)),
+        ]
     } else {
-        Options::default()
+        Vec::new()
+    };
+    let plant = if wheel_limit_alone {
+        vec![("limit_desired_speed", Value::Bool(false))]
+    } else {
+        Vec::new()
+    };
+    let options = Options {
+        mitigation,
+        plant,
+        ..Options::default()
     };
     let (mitigated, unmitigated) = attacked_setups(&case, &options);
     let (m, u) = (

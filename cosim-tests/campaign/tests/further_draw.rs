@@ -1,15 +1,16 @@
 //! Further draws of routes (`Scope::FurtherDraw`), and what one of them found: on draw 5's
 //! fifth route a follower the mitigated run leaves 1.4 m off at the 5 s bound is then driven
-//! away for good by the plant's own controller under the paper's law, while the
-//! unmitigated run of the same attack keeps it within 1.7 m; with RobotFormation's
-//! `limit_desired_speed` it comes back (README, "Further draws").
+//! away for good by the plant's own controller with the wheel limit alone
+//! (`limit_desired_speed` = false), while the unmitigated run of the same attack keeps it
+//! within 1.7 m; with RobotFormation's default, the desired speed limited, it comes back
+//! (README, "Further draws").
 
 use fdi_campaign::cosim::{deviation, run, Value};
 use fdi_campaign::matrix::{cases, routes, Scope};
 use fdi_campaign::{attacked_setups, twin_setup, Options};
 
 /// How far the figures may lie from those measured (`cargo xtask campaign --draw 5`, row
-/// 2404 of `attacked.csv`, with and without `--plant-set limit_desired_speed=true`).
+/// 2404 of `attacked.csv`, with and without `--plant-set limit_desired_speed=false`).
 const TOLERANCE: f64 = 1e-3;
 
 #[test]
@@ -64,11 +65,11 @@ fn assert_near(what: &str, got: f64, measured: f64) {
 }
 
 #[test]
-fn a_follower_left_off_at_the_bound_drives_away_under_the_paper_s_law_and_comes_back_with_the_speed_limited() {
+fn a_follower_left_off_at_the_bound_drives_away_with_the_wheel_limit_alone_and_comes_back_with_the_speed_limited() {
+    let (mitigated, unmitigated) = largest_deviations(&[("limit_desired_speed", Value::Bool(false))]);
+    assert_near("wheel limit alone, mitigated", mitigated, 95.0712);
+    assert_near("wheel limit alone, unmitigated", unmitigated, 1.6443);
     let (mitigated, unmitigated) = largest_deviations(&[]);
-    assert_near("paper's law, mitigated", mitigated, 95.0712);
-    assert_near("paper's law, unmitigated", unmitigated, 1.6443);
-    let (mitigated, unmitigated) = largest_deviations(&[("limit_desired_speed", Value::Bool(true))]);
     assert_near("speed limited, mitigated", mitigated, 4.9625);
     assert_near("speed limited, unmitigated", unmitigated, 2.3583);
 }

@@ -121,8 +121,9 @@ fn harm_only_where_the_reference_admits_it() {
 #[test]
 fn on_drawn_routes_harm_only_where_the_reference_admits_it() {
     // These two routes held most of the drawn routes' harm judged as measured (README,
-    // "Drawn routes"); followed at the plant's pace, 4 of the subset's 352 runs.
-    harm_only_where_admitted(drawn(), "drawn/attacked.csv", 80);
+    // "Drawn routes"); followed at the plant's pace, 5 of the subset's 352 runs (4 with the
+    // plant's wheel limit alone, before the desired speed was limited).
+    harm_only_where_admitted(drawn(), "drawn/attacked.csv", 70);
 }
 
 /// The reference records the runs that fall short of no harm (README, "No harm"); a change
