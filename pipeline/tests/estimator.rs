@@ -79,14 +79,6 @@ fn unbounded() -> MitigatorConfig {
     }
 }
 
-/// The defaults with the alarm unbounded, the envelope on.
-fn unbounded_envelope() -> MitigatorConfig {
-    MitigatorConfig {
-        max_alarm: 0,
-        ..MitigatorConfig::default()
-    }
-}
-
 /// The rule before the plant's pace: the envelope judges the measurement itself, and the
 /// alarm is bounded at 2 s (40 samples). What the free run and the envelope do shows
 /// undisturbed there; the pace's own tests are in `mitigator.rs`.
