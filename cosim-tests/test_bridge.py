@@ -297,4 +297,4 @@ def test_scenario_ii_through_the_bridge_in_real_time_matches_the_co_simulation(d
     assert c["late"] == 0, f"{c['late']} corrections missed the 40 ms deadline (max latency {c['latency_ms_max']:.1f} ms)"
     assert c["same_corrections"]
     assert c["field"] == c["cosim"]
-    assert c["cosim"] == pytest.approx(0.370, abs=0.001)  # the demo's Scenario II figure
+    assert c["cosim"] == pytest.approx(0.374, abs=0.001)  # the demo's Scenario II figure

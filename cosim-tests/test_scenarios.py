@@ -23,11 +23,11 @@ REFERENCE = {
     (1, "attacked"): 1.361,
     (1, "mitigated"): 0.007,
     (1, "mitigated, long free run"): 0.007,
-    (1, "mitigated, signal only"): 0.582,
-    (1, "mitigated, signal only, long free run"): 0.582,
+    (1, "mitigated, signal only"): 0.415,
+    (1, "mitigated, signal only, long free run"): 0.469,
     (2, "attacked"): 1.416,
-    (2, "mitigated"): 0.370,
-    (2, "mitigated, long free run"): 0.321,
+    (2, "mitigated"): 0.374,
+    (2, "mitigated, long free run"): 0.338,
     (2, "mitigated, long free run, no envelope"): 0.042,
 }
 

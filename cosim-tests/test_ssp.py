@@ -23,16 +23,16 @@ def test_ssp_attack_then_mitigation(dist):
     # The default bound (max_mitigation = 5 s): the free run bounded by the plausibility
     # envelope for 5 s, the measurement followed no faster than the plant can move, then the
     # measurement passes (degraded) until the chirp ends. The chirp is outside the envelope
-    # for its first second (removed); over the 5 s the output stays within 1.255 m of the
-    # truth (measured) while the measurement is up to 4 m off. (0.658 m before the pace's
-    # floor at the plant's top speed: this signal is noise-free, so the floor sets the pace;
-    # README, "Sensor noise".)
+    # for its first second (removed); over the 5 s the output stays within 1.637 m of the
+    # truth (measured) while the measurement is up to 4 m off. This signal is noise-free, so
+    # the pace's floor sets the pace: 1.255 m at a floor of 2 /s, 0.658 m without a floor
+    # (README, "The pace's floor" and "Sensor noise").
     removed = (t >= 3.2) & (t < 4.2)
     assert np.abs(r["y_corrected"][removed] - truth[removed]).max() < 0.05
     mitigating = (t >= 3.2) & (t < 8.0)
     error = np.abs(r["y_corrected"] - truth)[mitigating].max()
     assert np.abs(passed - truth)[mitigating].max() > 3.5
-    assert no_worse(error, 1.255), error
+    assert no_worse(error, 1.637), error
     degraded = (t >= 8.2) & (t < 10.0)
     np.testing.assert_array_equal(r["y_corrected"][degraded], passed[degraded])
     late = t > 11.0

@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table in Rust by `cargo xtask model-description`; do not edit. -->
-<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{dd2e167d-104c-da04-eace-74e5025fef15}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{02374842-8182-0016-c0ba-b74f3b7b3437}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FdiMitigation" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1"></Unit>
@@ -112,79 +112,82 @@
       <Real start="0.5" min="0"/>
     </ScalarVariable>
     <!-- 25 -->
-    <ScalarVariable name="follow_at_plant_pace" valueReference="38" description="Signal only, with the envelope: in alarm the envelope judges the measurement as followed no faster than the plant can move (between standing and the free run's speed, widened by accel_limit times the time since the alarm and by the noise of one increment or, where larger, rate_limit), so that the output moves no faster than the plant could and an attack's fast swings reach it only at that pace; a measurement beyond the envelope by more than its width is judged as measured, and the pace starts again from the output; false = the measurement itself, the rule before this release, with max_mitigation 2 s (README, &quot;Followed at the plant's pace&quot;)" causality="parameter" variability="fixed">
+    <ScalarVariable name="follow_at_plant_pace" valueReference="38" description="Signal only, with the envelope: in alarm the envelope judges the measurement as followed no faster than the plant can move (between standing and the free run's speed, widened by accel_limit times the time since the alarm and by the noise of one increment or, where larger, pace_floor), so that the output moves no faster than the plant could and an attack's fast swings reach it only at that pace; a measurement beyond the envelope by more than its width is judged as measured, and the pace starts again from the output; false = the measurement itself, the rule before this release, with max_mitigation 2 s (README, &quot;Followed at the plant's pace&quot;)" causality="parameter" variability="fixed">
       <Boolean start="true"/>
     </ScalarVariable>
     <!-- 26 -->
+    <ScalarVariable name="pace_floor" valueReference="39" description="Signal only, followed at the plant's pace: the least rate (per second) at which the output may move towards the measurement in alarm, whatever the envelope's speeds and the noise of one increment allow. Default 3, 1.5 times rate_limit's 2 m/s: a measurement sweeping at the plant's top speed with noise on top is followed without a lag that builds up; rate_limit's 2 is the floor before this release (README, &quot;The pace's floor&quot;). 0 = no floor" causality="parameter" variability="fixed">
+      <Real start="3" min="0"/>
+    </ScalarVariable>
+    <!-- 27 -->
     <ScalarVariable name="trend_window" valueReference="19" description="Signal only: trusted samples whose straight-line slope a free run extrapolates" causality="parameter" variability="fixed">
       <Integer start="20" min="2" max="100000"/>
     </ScalarVariable>
-    <!-- 27 -->
+    <!-- 28 -->
     <ScalarVariable name="level_shift" valueReference="22" description="Signal only, a jump after which the measurement moves as before: 0 = accept it once the two samples after the jump move as the plant can (the jump's sample and the next pass meanwhile: the end of an undetected ramp is taken at once, so nothing is made worse than without mitigation; a bias passes), 1 = remove it until the measurement returns (biases removed; the end of an undetected ramp is held off too, which makes that run worse)" causality="parameter" variability="fixed">
       <Integer start="0" min="0" max="1"/>
     </ScalarVariable>
-    <!-- 28 -->
+    <!-- 29 -->
     <ScalarVariable name="warmup" valueReference="12" description="Samples before the detector may act" causality="parameter" variability="fixed">
       <Integer start="20" min="0" max="100000"/>
     </ScalarVariable>
-    <!-- 29 -->
+    <!-- 30 -->
     <ScalarVariable name="classifier_steps" valueReference="26" description="Learned forecasters: samples each Stage I classification is spread over (its classifier run in as many parts of about equal arithmetic, one per sample from the one that completes the image); the level found applies from the sample after the last part. 1 = at once, as offline" causality="parameter" variability="fixed">
       <Integer start="3" min="1" max="6"/>
     </ScalarVariable>
-    <!-- 30 -->
+    <!-- 31 -->
     <ScalarVariable name="y_measured" valueReference="20" description="The measurement as received, possibly compromised; NaN or Inf is treated as an untrusted sample" causality="input" variability="discrete">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- 31 -->
+    <!-- 32 -->
     <ScalarVariable name="aux_rate" valueReference="21" description="Rate of the measured quantity from an independent source (per second), used when use_aux_rate" causality="input" variability="discrete">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- 32 -->
+    <!-- 33 -->
     <ScalarVariable name="y_corrected" valueReference="30" description="The corrected measurement: y_measured when trusted, the forecast when not; never NaN" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 33 -->
+    <!-- 34 -->
     <ScalarVariable name="attack_estimate" valueReference="31" description="The injected signal removed, y_measured - y_corrected (0 when trusted or for a non-finite input)" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 34 -->
+    <!-- 35 -->
     <ScalarVariable name="alarm" valueReference="32" description="True while the measurement is not trusted" causality="output" variability="discrete" initial="calculated">
       <Boolean/>
     </ScalarVariable>
-    <!-- 35 -->
+    <!-- 36 -->
     <ScalarVariable name="complexity_level" valueReference="33" description="Stage I complexity level 1..3 (learned_stack); 0 = not classified yet or least_squares" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- 36 -->
+    <!-- 37 -->
     <ScalarVariable name="confidence" valueReference="34" description="Top normalised confidence score of the Stage I classifier; 0 when not classified" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 37 -->
+    <!-- 38 -->
     <ScalarVariable name="selected_model" valueReference="35" description="Forecaster in use: 1 = least-squares AR(p)/ARX; learned_stack: 0 = mean of the fallback models (eq 3.13), 2 = GRU, 3 = LSTM, 4 = CNN-LSTM, 5 = ResNet-50-LSTM, 6 = Xception-LSTM, 7 = AR(p) fitted on the window, 8 = persistence, 9 = the straight line of the newest samples (in the sets that carry it)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- 38 -->
+    <!-- 39 -->
     <ScalarVariable name="residual_score" valueReference="36" description="Normalised residual (y_measured - forecast) / sigma of the current sample" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 39 -->
+    <!-- 40 -->
     <ScalarVariable name="status" valueReference="37" description="0 = trusted (the measurement passes), 1 = mitigating (alarm: the output is the correction), 2 = degraded (the alarm outlasted max_mitigation: the output follows degraded_policy), 3 = warming up" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="32" dependencies="30 31"/>
-      <Unknown index="33" dependencies="30 31"/>
-      <Unknown index="34" dependencies="30 31"/>
-      <Unknown index="35" dependencies=""/>
+      <Unknown index="33" dependencies="31 32"/>
+      <Unknown index="34" dependencies="31 32"/>
+      <Unknown index="35" dependencies="31 32"/>
       <Unknown index="36" dependencies=""/>
       <Unknown index="37" dependencies=""/>
-      <Unknown index="38" dependencies="30 31"/>
-      <Unknown index="39" dependencies="30 31"/>
+      <Unknown index="38" dependencies=""/>
+      <Unknown index="39" dependencies="31 32"/>
+      <Unknown index="40" dependencies="31 32"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="32"/>
       <Unknown index="33"/>
       <Unknown index="34"/>
       <Unknown index="35"/>
@@ -192,6 +195,7 @@
       <Unknown index="37"/>
       <Unknown index="38"/>
       <Unknown index="39"/>
+      <Unknown index="40"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -69,6 +69,7 @@ pub mod vr {
     pub const RECKON_TEST_HORIZON: u32 = 28;
     pub const GAIN_BAND: u32 = 29;
     pub const FOLLOW_AT_PLANT_PACE: u32 = 38;
+    pub const PACE_FLOOR: u32 = 39;
     pub const Y_MEASURED: u32 = 20;
     pub const AUX_RATE: u32 = 21;
     pub const Y_CORRECTED: u32 = 30;
@@ -253,7 +254,8 @@ impl FmuModel for FdiMitigation {
             Variable::integer_parameter("degraded_policy", vr::DEGRADED_POLICY, 0, "What the output does once an alarm outlasted max_mitigation: 0 = pass the measurement through (as without mitigation), 1 = hold the last output").integer_range(Some(0), Some(1)),
             Variable::real_parameter("rate_limit", vr::RATE_LIMIT, d.rate_limit, "", "Signal only: the largest rate (per second) the plant can give the measured quantity; an increment beyond it cannot end an alarm. Default: the robots' speed bound wheel_radius*wheel_speed_max = 2 m/s. 0 = no bound").real_range(Some(0.0), None),
             Variable::real_parameter("accel_limit", vr::ACCEL_LIMIT, d.accel_limit, "", "Signal only: the acceleration (per second squared) the plausibility envelope allows the measured quantity beyond its motion before an alarm; in alarm the output is kept no farther from any value in the envelope than the measurement is (a measurement inside it passes, an attack larger than it is removed). 0 = no envelope (the output is the free run)").real_range(Some(0.0), None),
-            Variable::boolean_parameter("follow_at_plant_pace", vr::FOLLOW_AT_PLANT_PACE, d.follow_at_plant_pace, "Signal only, with the envelope: in alarm the envelope judges the measurement as followed no faster than the plant can move (between standing and the free run's speed, widened by accel_limit times the time since the alarm and by the noise of one increment or, where larger, rate_limit), so that the output moves no faster than the plant could and an attack's fast swings reach it only at that pace; a measurement beyond the envelope by more than its width is judged as measured, and the pace starts again from the output; false = the measurement itself, the rule before this release, with max_mitigation 2 s (README, \"Followed at the plant's pace\")"),
+            Variable::boolean_parameter("follow_at_plant_pace", vr::FOLLOW_AT_PLANT_PACE, d.follow_at_plant_pace, "Signal only, with the envelope: in alarm the envelope judges the measurement as followed no faster than the plant can move (between standing and the free run's speed, widened by accel_limit times the time since the alarm and by the noise of one increment or, where larger, pace_floor), so that the output moves no faster than the plant could and an attack's fast swings reach it only at that pace; a measurement beyond the envelope by more than its width is judged as measured, and the pace starts again from the output; false = the measurement itself, the rule before this release, with max_mitigation 2 s (README, \"Followed at the plant's pace\")"),
+            Variable::real_parameter("pace_floor", vr::PACE_FLOOR, d.pace_floor, "", "Signal only, followed at the plant's pace: the least rate (per second) at which the output may move towards the measurement in alarm, whatever the envelope's speeds and the noise of one increment allow. Default 3, 1.5 times rate_limit's 2 m/s: a measurement sweeping at the plant's top speed with noise on top is followed without a lag that builds up; rate_limit's 2 is the floor before this release (README, \"The pace's floor\"). 0 = no floor").real_range(Some(0.0), None),
             Variable::integer_parameter("trend_window", vr::TREND_WINDOW, d.trend_window as i32, "Signal only: trusted samples whose straight-line slope a free run extrapolates").integer_range(Some(2), Some(100_000)),
             Variable::integer_parameter("level_shift", vr::LEVEL_SHIFT, 0, "Signal only, a jump after which the measurement moves as before: 0 = accept it once the two samples after the jump move as the plant can (the jump's sample and the next pass meanwhile: the end of an undetected ramp is taken at once, so nothing is made worse than without mitigation; a bias passes), 1 = remove it until the measurement returns (biases removed; the end of an undetected ramp is held off too, which makes that run worse)").integer_range(Some(0), Some(1)),
             Variable::integer_parameter("warmup", vr::WARMUP, d.warmup as i32, "Samples before the detector may act").integer_range(Some(0), Some(100_000)),
@@ -292,6 +294,7 @@ impl FmuModel for FdiMitigation {
             vr::GAIN_BAND => c.gain_band,
             vr::RATE_LIMIT => c.rate_limit,
             vr::ACCEL_LIMIT => c.accel_limit,
+            vr::PACE_FLOOR => c.pace_floor,
             vr::CUSUM_DRIFT => c.cusum_drift,
             vr::CUSUM_THRESHOLD => c.cusum_threshold,
             vr::JUMP_THRESHOLD => c.jump_threshold,
@@ -351,6 +354,12 @@ impl FmuModel for FdiMitigation {
                 } else {
                     c.reckon_test_horizon = x
                 }
+            }
+            vr::PACE_FLOOR => {
+                if !(x.is_finite() && x >= 0.0) {
+                    return Err(ModelError::invalid("pace_floor", x, "must be finite and >= 0"));
+                }
+                c.pace_floor = x
             }
             vr::ACCEL_LIMIT => {
                 if !(x.is_finite() && x >= 0.0) {

@@ -128,6 +128,13 @@ fn cell(x: f64, digits: usize) -> String {
     }
 }
 
+/// `part` of `whole` as a percentage with one decimal, rounded down: 100.0 % only where
+/// every run counts (2639 of 2640 is 99.9 %, not 100.0 %).
+pub fn share(part: usize, whole: usize) -> String {
+    let tenths = (1000 * part) / whole.max(1);
+    format!("{}.{} %", tenths / 10, tenths % 10)
+}
+
 /// The summary: no harm and the worst figures per link, per attack, and without attack.
 pub fn summary(r: &Results) -> String {
     let mut s = String::new();
@@ -135,9 +142,9 @@ pub fn summary(r: &Results) -> String {
     let harmless = r.attacked.iter().filter(|(_, m)| m.no_harm()).count();
     let _ = writeln!(
         s,
-        "{total} attacked runs, no harm (mitigated max deviation ≤ unmitigated + {} m) in {harmless} ({:.1} %); {} runs without attack.\n",
+        "{total} attacked runs, no harm (mitigated max deviation ≤ unmitigated + {} m) in {harmless} ({}); {} runs without attack.\n",
         crate::metrics::AttackFigures::HARM_MARGIN,
-        100.0 * harmless as f64 / total.max(1) as f64,
+        share(harmless, total),
         r.clean.len()
     );
     s.push_str("| link | runs | no harm | worst harm [m] | abrupt: median mitigated / unmitigated | abrupt: worst max dev mitigated / unmitigated [m] | subtle: worst mitigated / unmitigated [m] | abrupt: median detection [s] | worst time to clear [s] | worst error outside attacks [m] |\n");
@@ -148,10 +155,10 @@ pub fn summary(r: &Results) -> String {
         let ok = rows.iter().filter(|(_, m)| m.no_harm()).count();
         let _ = writeln!(
             s,
-            "| {} | {} | {:.1} % | {} | {} | {} / {} | {} / {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} / {} | {} / {} | {} | {} | {} |",
             link.name,
             rows.len(),
-            100.0 * ok as f64 / rows.len().max(1) as f64,
+            share(ok, rows.len()),
             cell(worst(rows.iter().map(|(_, m)| m.harm())), 3),
             cell(median(class(Class::Abrupt).map(|(_, m)| ratio(m)).collect()), 2),
             cell(worst(class(Class::Abrupt).map(|(_, m)| m.max_mitigated)), 3),
@@ -379,10 +386,10 @@ pub fn day_summary(hours: f64, plan: &[Episode], r: &[(DayCase, DayFigures)]) ->
         let ok = eps.iter().filter(|(_, m)| m.no_harm()).count();
         let _ = writeln!(
             s,
-            "| {} | {} | {ok} ({:.1} %) | {} | {} | {} / {} | {} | {} | {} |",
+            "| {} | {} | {ok} ({}) | {} | {} | {} / {} | {} | {} | {} |",
             link.name,
             eps.len(),
-            100.0 * ok as f64 / eps.len().max(1) as f64,
+            share(ok, eps.len()),
             cell(worst(eps.iter().map(|(_, m)| m.harm())), 3),
             cell(median(abrupt().map(|(_, m)| ratio(m)).collect()), 2),
             cell(worst(abrupt().map(|(_, m)| m.max_mitigated)), 3),
@@ -410,4 +417,17 @@ pub fn day_summary(hours: f64, plan: &[Episode], r: &[(DayCase, DayFigures)]) ->
         }
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::share;
+
+    #[test]
+    fn a_share_is_rounded_down_so_that_one_run_short_is_not_all() {
+        assert_eq!(share(2639, 2640), "99.9 %");
+        assert_eq!(share(2640, 2640), "100.0 %");
+        assert_eq!(share(347, 352), "98.5 %");
+        assert_eq!(share(0, 0), "0.0 %");
+    }
 }

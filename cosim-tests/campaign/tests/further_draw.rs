@@ -9,8 +9,9 @@ use fdi_campaign::cosim::{deviation, run, Value};
 use fdi_campaign::matrix::{cases, routes, Scope};
 use fdi_campaign::{attacked_setups, twin_setup, Options};
 
-/// How far the figures may lie from those measured (`cargo xtask campaign --draw 5`, row
-/// 2404 of `attacked.csv`, with and without `--plant-set limit_desired_speed=false`).
+/// How far the figures may lie from those measured (`cargo xtask campaign --draw 5 --set
+/// pace_floor=2`, row 2404 of `attacked.csv`, with and without `--plant-set
+/// limit_desired_speed=false`).
 const TOLERANCE: f64 = 1e-3;
 
 #[test]
@@ -42,7 +43,10 @@ fn largest_deviations(plant: &[(&'static str, Value)]) -> (f64, f64) {
                 && c.seed == 2
         })
         .expect("draw 5 has the case");
+    // At the pace's floor of 2 /s, where the case was found and measured (README, "The
+    // pace's floor"): the plant's behaviour, not the floor, is what this pins.
     let options = Options {
+        mitigation: vec![("pace_floor", Value::Real(2.0))],
         plant: plant.to_vec(),
         ..Options::default()
     };

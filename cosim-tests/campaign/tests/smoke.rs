@@ -115,14 +115,16 @@ fn key(row: &HashMap<String, String>) -> String {
 
 #[test]
 fn harm_only_where_the_reference_admits_it() {
-    harm_only_where_admitted(results(), "attacked.csv", 20);
+    // 1 of the subset's 352 runs since the pace's floor at 3 /s (3 at the floor of 2 /s).
+    harm_only_where_admitted(results(), "attacked.csv", 150);
 }
 
 #[test]
 fn on_drawn_routes_harm_only_where_the_reference_admits_it() {
     // These two routes held most of the drawn routes' harm judged as measured (README,
     // "Drawn routes"); followed at the plant's pace, 5 of the subset's 352 runs (4 with the
-    // plant's wheel limit alone, before the desired speed was limited).
+    // plant's wheel limit alone, before the desired speed was limited; 5 at the pace's
+    // floor of 2 /s too).
     harm_only_where_admitted(drawn(), "drawn/attacked.csv", 70);
 }
 
@@ -153,7 +155,7 @@ fn harm_only_where_admitted(r: &Results, reference_csv: &str, one_in: usize) {
 
 #[test]
 fn judged_as_measured_harm_only_where_the_reference_admits_it() {
-    // 16 of the subset's 352 runs, where the defaults do harm in 4.
+    // 16 of the subset's 352 runs, where the defaults do harm in 5.
     harm_only_where_admitted(measured(), "measured/attacked.csv", 20);
 }
 

@@ -136,6 +136,8 @@ pub struct FilterConfig {
     /// Signal only: the envelope judges the measurement as followed at the plant's pace
     /// ([`MitigatorConfig::follow_at_plant_pace`]).
     pub follow_at_plant_pace: bool,
+    /// Per second ([`MitigatorConfig::pace_floor`]).
+    pub pace_floor: f64,
     pub trend_window: usize,
     pub level_shift: LevelShift,
     pub warmup: usize,
@@ -176,6 +178,7 @@ impl Default for FilterConfig {
             rate_limit: d.rate_limit,
             accel_limit: d.accel_limit,
             follow_at_plant_pace: d.follow_at_plant_pace,
+            pace_floor: d.pace_floor,
             trend_window: d.trend_window,
             level_shift: d.level_shift,
             warmup: d.warmup,
@@ -237,6 +240,7 @@ impl FilterConfig {
             level_shift: self.level_shift,
             accel_limit: self.accel_limit,
             follow_at_plant_pace: self.follow_at_plant_pace,
+            pace_floor: self.pace_floor,
             reckon_horizon: self.samples_of(self.reckon_horizon),
             rate_tolerance: self.rate_tolerance,
             reckon_test_horizon: self.samples_of(self.reckon_test_horizon),

@@ -116,6 +116,13 @@ pub struct MitigatorConfig {
     /// 0.207 m instead of 1.115 m (README, "Followed at the plant's pace"). False is the
     /// rule before (with `max_alarm` at 2 s).
     pub follow_at_plant_pace: bool,
+    /// Signal only, followed at the plant's pace: the least rate (signal units per unit of
+    /// the rate, per second with `rate_gain` = T_s) at which the paced value may move
+    /// towards the measurement, whatever the envelope's hypotheses and the noise allow
+    /// ([`Mitigator::follow_at_plant_pace`]). 3 by default, 1.5 times `rate_limit`'s 2:
+    /// over the campaign's four sets it does harm in 18 runs where the top speed itself
+    /// (2, the rule before) does in 28 (README, "The pace's floor"). 0 = no floor.
+    pub pace_floor: f64,
     /// With the rate: the time constant, in samples, of the long-horizon dead reckoning,
     /// the rate integrated and pulled towards trusted measurements by 1/horizon of the
     /// residual per sample (by 1/n for the n-th sample of the warm-up: a plain mean).
@@ -210,6 +217,7 @@ impl Default for MitigatorConfig {
             level_shift: LevelShift::Accept,
             accel_limit: 0.5,
             follow_at_plant_pace: true,
+            pace_floor: 3.0,
             reckon_horizon: 400,
             rate_tolerance: super::rate_check::TOLERANCE,
             reckon_test_horizon: 60,
@@ -262,6 +270,9 @@ impl MitigatorConfig {
         }
         if !(self.accel_limit.is_finite() && self.accel_limit >= 0.0) {
             return err(format!("Expected accel_limit >= 0, got {}", self.accel_limit));
+        }
+        if !(self.pace_floor.is_finite() && self.pace_floor >= 0.0) {
+            return err(format!("Expected pace_floor >= 0, got {}", self.pace_floor));
         }
         if !(self.rate_tolerance.is_finite() && self.rate_tolerance >= 0.0) {
             return err(format!("Expected rate_tolerance >= 0, got {}", self.rate_tolerance));
@@ -909,23 +920,27 @@ impl Mitigator {
     /// towards the measurement clamped into the envelope `[lo, hi]`, by at most what the
     /// envelope's hypotheses allow per sample (between standing and the free run's slope,
     /// widened by `accel_limit`·t·T_s, the change of speed since the anchor) and by
-    /// `clear_threshold`·√2·σ̂, the noise of one increment, or by the plant's top speed
-    /// (`rate_limit`·T_s) where that is larger. A measurement that sweeps faster than that
-    /// (a chirp, whose swings reach meters within a second) is followed only at that pace;
-    /// one that moves as the plant can is followed exactly, once reached. Stored in the
-    /// gate for the next sample.
+    /// `clear_threshold`·√2·σ̂, the noise of one increment, or by `pace_floor`·T_s where
+    /// that is larger. A measurement that sweeps faster than that (a chirp, whose swings
+    /// reach meters within a second) is followed only at that pace; one that moves as the
+    /// plant can is followed exactly, once reached. Stored in the gate for the next sample.
     ///
-    /// The top speed is a floor: on the campaign's 2 cm sensor the noise term is about
-    /// it, and on a quieter sensor the pace without the floor held the output to the
-    /// envelope's hypotheses so closely that, on the robot's own sensor link, the robot's
-    /// controller ran ahead of an output that lagged it (1 mm of noise: 16 runs with harm,
-    /// worst 0.834 m; with the floor 6, worst 0.169 m; README, "Sensor noise").
+    /// The floor: on the campaign's 2 cm sensor the noise term is about the plant's top
+    /// speed's step (`rate_limit`·T_s), and on a quieter sensor the pace without a floor
+    /// held the output to the envelope's hypotheses so closely that, on the robot's own
+    /// sensor link, the robot's controller ran ahead of an output that lagged it (1 mm of
+    /// noise: 16 runs with harm, worst 0.834 m; with the top speed as the floor 6, worst
+    /// 0.169 m; README, "Sensor noise"). The default floor is 1.5 times the top speed: a
+    /// measurement that sweeps at the top speed, noise on top, is then followed without
+    /// a lag that builds up, and a chirp's slow swings on the robot's own sensor at a
+    /// speed change no longer leave the output behind the robot (README, "The pace's
+    /// floor").
     pub fn follow_at_plant_pace(&self, gate: &mut GateState, y: f64, lo: f64, hi: f64) -> f64 {
         let before = gate.paced.unwrap_or_else(|| self.last_output());
         let n = gate.anchor_lead + gate.alarm_len;
         let t_s = self.cfg.ar.rate_gain;
         let speed_up = self.cfg.accel_limit * n as f64 * t_s * t_s;
-        let noise = self.increment_noise().max(self.cfg.rate_limit * t_s);
+        let noise = self.increment_noise().max(self.cfg.pace_floor * t_s);
         let step = (y.clamp(lo, hi) - before).clamp(
             gate.slope.min(0.0) - speed_up - noise,
             gate.slope.max(0.0) + speed_up + noise,
@@ -2060,13 +2075,13 @@ mod tests {
     }
 
     /// The largest change of the output from one sample to the next while [`sine`] is in
-    /// alarm, followed at the plant's pace (measured 0.249 m: the envelope's hypotheses
-    /// and, on this noise-free line, the plant's top speed of 0.1 m per sample; 0.153 m
-    /// with the noise of an increment instead, before the top speed's floor) and judged
-    /// as measured (0.378 m: the sine's own
-    /// steps pass inside the envelope; `cargo test -p fdi-pipeline --lib narrowband --
+    /// alarm, followed at the plant's pace (measured 0.299 m: the envelope's hypotheses
+    /// and, on this noise-free line, the pace's floor of 0.15 m per sample; 0.249 m with
+    /// the floor at the plant's top speed, 0.1 m per sample, and 0.153 m with the noise of
+    /// an increment instead, before any floor) and judged as measured (0.378 m: the sine's
+    /// own steps pass inside the envelope; `cargo test -p fdi-pipeline --lib narrowband --
     /// --nocapture` prints both).
-    const PACED_LARGEST_STEP: f64 = 0.249;
+    const PACED_LARGEST_STEP: f64 = 0.299;
     const MEASURED_LARGEST_STEP: f64 = 0.378;
 
     fn largest_step(seen: &[(f64, f64, f64, (f64, f64), GateState)]) -> f64 {
@@ -2086,11 +2101,11 @@ mod tests {
             "as measured {m}"
         );
         // The paced value moves by no more than the envelope's hypotheses and the noise of
-        // an increment allow, or the plant's top speed where that is larger: on this
-        // noise-free line, the top speed.
+        // an increment allow, or the pace's floor where that is larger: on this noise-free
+        // line, the floor.
         let m = Mitigator::new(MitigatorConfig::default()).unwrap();
         let cfg = m.config();
-        let top = cfg.rate_limit * cfg.ar.rate_gain;
+        let top = cfg.pace_floor * cfg.ar.rate_gain;
         let mut at_top = 0;
         for w in paced.windows(2) {
             let (g0, g1) = (w[0].4, w[1].4);
