@@ -83,6 +83,25 @@ def test_gain_band_outside_its_range_is_an_error_with_a_message(raw, value):
     assert r.slave.getReal([r.vr["gain_band"]]) == [0.02]
 
 
+@pytest.mark.parametrize("value", [-0.5, float("nan"), float("inf")])
+def test_pace_floor_outside_its_range_is_an_error_with_a_message(raw, value):
+    r = raw("FdiMitigation").instantiate()
+    r.slave.setupExperiment(startTime=0.0)
+    with pytest.raises(FMICallException):
+        r.slave.setReal([r.vr["pace_floor"]], [value])
+    assert any("pace_floor" in m for m in errors(r)), r.messages
+    # The default is 3 /s; 2 /s, the floor before it was a parameter, is taken and read back.
+    r = raw("FdiMitigation").instantiate()
+    r.slave.setupExperiment(startTime=0.0)
+    r.slave.enterInitializationMode()
+    assert r.slave.getReal([r.vr["pace_floor"]]) == [3.0]
+    r = raw("FdiMitigation").instantiate()
+    r.slave.setupExperiment(startTime=0.0)
+    r.slave.setReal([r.vr["pace_floor"]], [2.0])
+    r.slave.enterInitializationMode()
+    assert r.slave.getReal([r.vr["pace_floor"]]) == [2.0]
+
+
 def test_nan_parameter_is_an_error(raw):
     r = raw("FdiMitigation").instantiate()
     with pytest.raises(FMICallException):
