@@ -121,7 +121,7 @@ pub struct MitigatorConfig {
     /// towards the measurement, whatever the envelope's hypotheses and the noise allow
     /// ([`Mitigator::follow_at_plant_pace`]). 3 by default, 1.5 times `rate_limit`'s 2:
     /// over the campaign's four sets it does harm in 18 runs where the top speed itself
-    /// (2, the rule before) does in 28 (README, "The pace's floor"). 0 = no floor.
+    /// (2, the floor before) does in 28 (README, "The pace's floor"). 0 = no floor.
     pub pace_floor: f64,
     /// With the rate: the time constant, in samples, of the long-horizon dead reckoning,
     /// the rate integrated and pulled towards trusted measurements by 1/horizon of the
