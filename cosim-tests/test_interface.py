@@ -68,38 +68,40 @@ def test_bad_sample_period_is_an_error_with_a_message(raw, name, variable, value
     assert "sample_period" in text and ("min = 0.000001" in text or "must be finite" in text), text
 
 
-@pytest.mark.parametrize("value", [-0.01, 0.6, float("nan")])
-def test_gain_band_outside_its_range_is_an_error_with_a_message(raw, value):
+# Real parameters with a range of their own: (name, values outside it, its default, a value
+# in it). `pace_floor`'s 2 /s is the floor before it was a parameter.
+RANGED = [
+    ("gain_band", [-0.01, 0.6, float("nan")], 0.005, 0.02),
+    ("pace_floor", [-0.5, float("nan"), float("inf")], 3.0, 2.0),
+]
+
+
+def initialised_with(raw, name, value=None):
+    """A fresh FdiMitigation in initialisation mode, `name` set to `value` first if given."""
+    r = raw("FdiMitigation").instantiate()
+    r.slave.setupExperiment(startTime=0.0)
+    if value is not None:
+        r.slave.setReal([r.vr[name]], [value])
+    r.slave.enterInitializationMode()
+    return r
+
+
+@pytest.mark.parametrize("name, value", [(n, v) for n, bad, _, _ in RANGED for v in bad])
+def test_a_parameter_outside_its_range_is_an_error_with_a_message(raw, name, value):
     r = raw("FdiMitigation").instantiate()
     r.slave.setupExperiment(startTime=0.0)
     with pytest.raises(FMICallException):
-        r.slave.setReal([r.vr["gain_band"]], [value])
-    assert any("gain_band" in m for m in errors(r)), r.messages
-    # A value in range is taken, and read back (a fresh instance: an error ends this one).
-    r = raw("FdiMitigation").instantiate()
-    r.slave.setupExperiment(startTime=0.0)
-    r.slave.setReal([r.vr["gain_band"]], [0.02])
-    r.slave.enterInitializationMode()
-    assert r.slave.getReal([r.vr["gain_band"]]) == [0.02]
+        r.slave.setReal([r.vr[name]], [value])
+    assert any(name in m for m in errors(r)), r.messages
 
 
-@pytest.mark.parametrize("value", [-0.5, float("nan"), float("inf")])
-def test_pace_floor_outside_its_range_is_an_error_with_a_message(raw, value):
-    r = raw("FdiMitigation").instantiate()
-    r.slave.setupExperiment(startTime=0.0)
-    with pytest.raises(FMICallException):
-        r.slave.setReal([r.vr["pace_floor"]], [value])
-    assert any("pace_floor" in m for m in errors(r)), r.messages
-    # The default is 3 /s; 2 /s, the floor before it was a parameter, is taken and read back.
-    r = raw("FdiMitigation").instantiate()
-    r.slave.setupExperiment(startTime=0.0)
-    r.slave.enterInitializationMode()
-    assert r.slave.getReal([r.vr["pace_floor"]]) == [3.0]
-    r = raw("FdiMitigation").instantiate()
-    r.slave.setupExperiment(startTime=0.0)
-    r.slave.setReal([r.vr["pace_floor"]], [2.0])
-    r.slave.enterInitializationMode()
-    assert r.slave.getReal([r.vr["pace_floor"]]) == [2.0]
+@pytest.mark.parametrize("name, default, good", [(n, d, g) for n, _, d, g in RANGED])
+def test_a_parameter_in_its_range_is_taken_and_read_back(raw, name, default, good):
+    # Fresh instances: an error ends an instance, and a parameter is fixed once initialised.
+    r = initialised_with(raw, name)
+    assert r.slave.getReal([r.vr[name]]) == [default]
+    r = initialised_with(raw, name, good)
+    assert r.slave.getReal([r.vr[name]]) == [good]
 
 
 def test_nan_parameter_is_an_error(raw):
