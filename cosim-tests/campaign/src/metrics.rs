@@ -85,11 +85,17 @@ pub fn attack_figures(
     let du = deviation(unmitigated, twin, robot);
     let n = mitigated.alarm.len();
     let k_start = ((t_start / STEP).round() as usize).min(n);
-    let k_stop = if t_stop.is_finite() {
+    let mut k_stop = if t_stop.is_finite() {
         ((t_stop / STEP).round() as usize).min(n)
     } else {
         n
     };
+    // AttackSource compares its own clock, a sum of steps, with `t_stop`: where the sum
+    // falls a rounding error short of it, the attack is still injected at the sample that
+    // `t_stop` names, and that sample belongs to the attack.
+    if k_stop < n && mitigated.a[k_stop] != 0.0 {
+        k_stop += 1;
+    }
     let alarm = &mitigated.alarm;
     let detection_delay = alarm[k_start..k_stop]
         .iter()
@@ -153,5 +159,43 @@ pub fn clean_figures(mitigated: &Trace, noise_free: &Trace, twin: &Trace, robot:
         longest_episode: longest as f64 * STEP,
         degraded_samples: mitigated.status.iter().filter(|&&s| s == DEGRADED).count(),
         max_deviation_noise_free: max(deviation(noise_free, twin, robot)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A run of `n` samples whose link carries `a` on top of a constant measurement and
+    /// whose output passes it all, in alarm wherever `a` is not 0.
+    fn passed(a: &[f64]) -> Trace {
+        let n = a.len();
+        Trace {
+            pose: vec![[[0.0; 2]; plant::robot_formation::N]; n],
+            meas: vec![[[0.0; 2]; plant::robot_formation::N]; n],
+            y: vec![1.0; n],
+            y_attacked: a.iter().map(|v| 1.0 + v).collect(),
+            y_corrected: a.iter().map(|v| 1.0 + v).collect(),
+            a: a.to_vec(),
+            alarm: a.iter().map(|&v| v != 0.0).collect(),
+            status: vec![0; n],
+            aux: vec![f64::NAN; n],
+        }
+    }
+
+    #[test]
+    fn a_sample_the_attack_source_still_attacked_at_t_stop_is_inside_the_attack() {
+        // Window 0.10 s to 0.20 s: samples 2 and 3; the source's clock, a rounding error
+        // short at sample 4, injects there too.
+        let late = passed(&[0.0, 0.0, 3.0, 3.0, 3.0, 0.0, 0.0]);
+        let f = attack_figures(&late, &late, &late, 0, 0.1, 0.2);
+        assert_eq!(f.max_error_outside, 0.0);
+        assert_eq!(f.time_to_clear, 0.0);
+        // A sample after the window that the source did not attack stays outside: an output
+        // off the measurement there is counted.
+        let mut off = passed(&[0.0, 0.0, 3.0, 3.0, 0.0, 0.0, 0.0]);
+        off.y_corrected[4] = 1.5;
+        let f = attack_figures(&off, &off, &off, 0, 0.1, 0.2);
+        assert_eq!(f.max_error_outside, 0.5);
     }
 }
