@@ -3,7 +3,7 @@
 # campaign (presets, held-out seeds, drawn routes, second draw) and the two working days
 # into their default folders under out/, then prints one table of targets for the four
 # sets and one for the days (cosim-tests/scorecard.py). About 5 minutes on two cores.
-#   --draws   also runs further draws 3-14 and prints their table (about 10 minutes more)
+#   --draws   also runs further draws 3-14 and prints their table (about 7 minutes more)
 #   --no-run  only prints the tables, from the folders already there
 set -euo pipefail
 cd "$(dirname "$0")/.."
