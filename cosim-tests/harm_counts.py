@@ -4,7 +4,9 @@ timing and route; how many outlast the bound (`degraded_samples` > 0); and how m
 end more than 10 m from their no-attack twin, mitigated and unmitigated (a robot driven
 away, not a worse deviation).
 
-    .venv/bin/python cosim-tests/harm_counts.py DIR [DIR ...]
+    .venv/bin/python cosim-tests/harm_counts.py [--together] DIR [DIR ...]
+
+`--together` counts the folders as one set (e.g. the four sets, or draws 3-14).
 
 Needs the standard library only."""
 
@@ -35,13 +37,25 @@ def counts(folder):
     }
 
 
+def together(folders):
+    """The counts of several folders as one set."""
+    parts = [counts(f) for f in folders]
+    c = {key: sum((p[key] for p in parts), Counter()) if isinstance(parts[0][key], Counter) else sum(p[key] for p in parts)
+         for key in parts[0]}
+    c["worst"] = max(p["worst"] for p in parts)
+    return c
+
+
 def split(counter):
     return ", ".join(f"{k} {n}" for k, n in sorted(counter.items(), key=lambda kv: (-kv[1], kv[0])))
 
 
-def main(folders):
-    for folder in folders:
-        c = counts(folder)
+def main(args):
+    if args[0] == "--together":
+        sets = [(f"{len(args) - 1} folders together", together(args[1:]))]
+    else:
+        sets = [(folder, counts(folder)) for folder in args]
+    for folder, c in sets:
         print(f"{folder}: {c['harm']} of {c['runs']} attacked runs do harm, worst {c['worst']:.3f} m; "
               f"{c['outlast_bound']} of them outlast the bound; more than {AWAY_M:g} m from the twin: "
               f"{c['away_mitigated']} mitigated, {c['away_unmitigated']} unmitigated")
@@ -51,6 +65,6 @@ def main(folders):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) < 2:
+    if len([a for a in sys.argv[1:] if a != "--together"]) < 1:
         sys.exit(__doc__)
     main(sys.argv[1:])

@@ -23,17 +23,28 @@ CASES = {
 }
 
 
-def harness_trace(n, tmp_path):
+# Smoke cases run with the links between two robots relative to the receiver
+# (`--relative-links`: its own position sensor is FdiMitigation's y_reference).
+RELATIVE_CASES = {
+    133: "straight / follower -> follower / chirp A4 0.2-2Hz / at maneuver / seed 1",
+    88: "straight / leader -> follower / chirp A4 0.2-2Hz / t=3s / seed 1",
+}
+
+
+def harness_trace(n, tmp_path, *flags):
     out = tmp_path / f"case{n}.json"
     cargo = os.environ.get("CARGO", "cargo")
-    subprocess.run([cargo, "xtask", "campaign", "--trace", str(n), str(out)], cwd=ROOT, check=True)
+    subprocess.run([cargo, "xtask", "campaign", *flags, "--trace", str(n), str(out)], cwd=ROOT, check=True)
     return json.loads(out.read_text())
 
 
-@pytest.mark.parametrize("n", sorted(CASES))
-def test_harness_and_fmpy_give_the_same_samples(dist, tmp_path, n):
-    h = harness_trace(n, tmp_path)
-    assert h["case"] == CASES[n]
+@pytest.mark.parametrize("n,relative", [(n, False) for n in sorted(CASES)] + [(n, True) for n in sorted(RELATIVE_CASES)])
+def test_harness_and_fmpy_give_the_same_samples(dist, tmp_path, n, relative):
+    h = harness_trace(n, tmp_path, *(["--relative-links"] if relative else []))
+    assert h["case"] == (RELATIVE_CASES if relative else CASES)[n]
+    # The relative wiring gives FdiMitigation a reference and twice the rate limit.
+    assert ("y_reference" in h) == relative
+    assert ("rate_limit" in h["mitigation"]) == relative
     frm, to, axis = h["link"]
     r = run(
         Setup(
@@ -42,6 +53,7 @@ def test_harness_and_fmpy_give_the_same_samples(dist, tmp_path, n):
             attack_parameters=h["attack"],
             mitigation_parameters=h["mitigation"],
             stop_time=h["stop_time"],
+            relative=relative,
         ),
         dist,
     )

@@ -5,7 +5,7 @@ run with harm there outlasts the bound, as the README says of every set."""
 import os
 import re
 
-from harm_counts import counts
+from harm_counts import counts, together
 
 REFERENCE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "campaign", "reference")
 
@@ -20,7 +20,7 @@ def stated(folder):
 
 def test_the_counts_are_the_summary_s_and_every_run_with_harm_outlasts_the_bound():
     checked = 0
-    for sub in ("", "drawn", "measured"):
+    for sub in ("", "drawn", "measured", "relative"):
         folder = os.path.join(REFERENCE, sub)
         c = counts(folder)
         runs, no_harm = stated(folder)
@@ -33,3 +33,16 @@ def test_the_counts_are_the_summary_s_and_every_run_with_harm_outlasts_the_bound
     # The references hold runs with harm (the rule before's smoke subset 16 of them), so
     # the checks above are not vacuous.
     assert checked >= 16
+
+
+def test_folders_together_add_up_to_their_parts():
+    folders = [os.path.join(REFERENCE, sub) for sub in ("", "drawn", "measured", "relative")]
+    parts = [counts(f) for f in folders]
+    c = together(folders)
+    assert c["runs"] == sum(p["runs"] for p in parts)
+    assert c["harm"] == sum(p["harm"] for p in parts) > 0
+    assert c["worst"] == max(p["worst"] for p in parts)
+    for key in ("link", "attack", "timing", "route"):
+        assert sum(c[key].values()) == c["harm"]
+        for name in c[key]:
+            assert c[key][name] == sum(p[key][name] for p in parts)

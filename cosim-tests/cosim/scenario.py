@@ -51,6 +51,10 @@ class Setup:
     plant_parameters: dict = field(default_factory=dict)
     # Another attacked link than the scenario's: (from, to, "x" or "y"), 1-based robots.
     link: tuple = None
+    # A link between two robots relative to the receiver: its own position sensor (same
+    # axis) is FdiMitigation's `y_reference`, its odometry is taken off `aux_rate` (README,
+    # "Relative links"; set `rate_limit` to the difference's, 4, in mitigation_parameters).
+    relative: bool = False
 
 
 def run(setup: Setup, dist: str, link_filter=None) -> Run:
@@ -96,10 +100,15 @@ def run(setup: Setup, dist: str, link_filter=None) -> Run:
                 y_att, a = attack.get("y_attacked"), attack.get("a")
             y_cor, a_hat, alarm, score, level, model, status = y_att, 0.0, False, 0.0, 0, 0, 0
             aux = out[j - 1][5 if axis == "x" else 6]
+            inputs = {"y_measured": y_att}
+            if setup.relative and j != i:
+                inputs["y_reference"] = meas[i - 1][0 if axis == "x" else 1]
+                aux -= out[i - 1][5 if axis == "x" else 6]
+            inputs["aux_rate"] = aux
             if link_filter is not None and setup.mitigation:
                 y_cor, a_hat, alarm, score, status = link_filter.correct(k, t, y_att, aux)
             elif mitigation is not None:
-                mitigation.set({"y_measured": y_att, "aux_rate": aux})
+                mitigation.set(inputs)
                 y_cor, a_hat, alarm = mitigation.get("y_corrected"), mitigation.get("attack_estimate"), mitigation.get("alarm")
                 score = mitigation.get("residual_score")
                 level, model = mitigation.get("complexity_level"), mitigation.get("selected_model")

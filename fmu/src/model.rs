@@ -11,6 +11,10 @@
 //! - Setting an input between sample instants changes what the next sample will read,
 //!   not the outputs.
 //!
+//! `y_reference` (0 unless connected): the pipeline runs on `y_measured − y_reference` and
+//! `y_corrected` adds it back (exactly `y_measured` where the sample passes); a non-finite
+//! reference stands for the last finite one, which the FMU state carries.
+//!
 //! Forecaster behind the residual gate of `fdi_pipeline::estimator`, chosen by the
 //! `forecaster` parameter:
 //! - `least_squares` (default): the least-squares AR(p) forecaster, ARX with `aux_rate`
@@ -31,7 +35,7 @@
 use std::sync::Arc;
 
 use fdi_models::filter::{Filter, FilterConfig, ForecasterKind, Models, Output};
-use fdi_pipeline::estimator::{DegradedPolicy, LevelShift, MitigatorState, Mode};
+use fdi_pipeline::estimator::{DegradedPolicy, Evaluation, LevelShift, MitigatorState, Mode};
 use fmi_export::{
     DefaultExperiment, EnumerationType, Experiment, FmuModel, InstantiateContext, Log, ModelError, ModelInfo, Variable,
     MIN_SAMPLE_PERIOD,
@@ -72,6 +76,7 @@ pub mod vr {
     pub const PACE_FLOOR: u32 = 39;
     pub const Y_MEASURED: u32 = 20;
     pub const AUX_RATE: u32 = 21;
+    pub const Y_REFERENCE: u32 = 40;
     pub const Y_CORRECTED: u32 = 30;
     pub const ATTACK_ESTIMATE: u32 = 31;
     pub const ALARM: u32 = 32;
@@ -95,6 +100,11 @@ pub struct FdiMitigation {
     filter: Option<Filter>,
     y: f64,
     aux: f64,
+    /// `y_reference` as set.
+    reference: f64,
+    /// The last finite `y_reference` committed (0 before any): what a non-finite one stands
+    /// for.
+    held_reference: f64,
     t0: f64,
     time: f64,
     /// Samples committed; the next sample instant is `t0 + k·Ts`.
@@ -113,6 +123,7 @@ pub struct Dynamic {
     k: u64,
     current: Output,
     last_alarm: bool,
+    held_reference: f64,
     mitigator: MitigatorState,
 }
 
@@ -127,6 +138,8 @@ impl FdiMitigation {
             filter: None,
             y: 0.0,
             aux: 0.0,
+            reference: 0.0,
+            held_reference: 0.0,
             t0: 0.0,
             time: 0.0,
             k: 0,
@@ -140,11 +153,36 @@ impl FdiMitigation {
         (self.t0 + self.k as f64 * ts - self.time).abs() <= 1e-9 * ts.max(self.time.abs())
     }
 
+    /// The reference the sample is taken relative to: `y_reference`, or the last finite one
+    /// where it is not finite.
+    fn reference(&self) -> f64 {
+        if self.reference.is_finite() {
+            self.reference
+        } else {
+            self.held_reference
+        }
+    }
+
+    /// What the pipeline makes of the sample `y − reference`, back in the measurement's own
+    /// terms: `y` itself where the pipeline passed the sample (exactly, not `(y − r) + r`),
+    /// its output plus the reference otherwise (the attack estimate is the same difference
+    /// either way).
+    fn output(e: &Evaluation, y: f64, reference: f64) -> Output {
+        let mut o = Output::from(e);
+        if e.output != y - reference {
+            o.y_corrected += reference;
+        } else if y.is_finite() {
+            o.y_corrected = y;
+        }
+        o
+    }
+
     /// Re-evaluates the outputs after an input changed or time moved.
     fn refresh(&mut self) {
         if self.at_sample_instant() {
+            let r = self.reference();
             if let Some(f) = self.filter.as_mut() {
-                self.current = Output::from(&f.evaluate(self.y, self.aux));
+                self.current = Self::output(&f.evaluate(self.y - r, self.aux), self.y, r);
             }
         }
     }
@@ -229,7 +267,7 @@ impl FmuModel for FdiMitigation {
 
     fn variables() -> Vec<Variable> {
         let d = FilterConfig::default();
-        let signal = &[vr::Y_MEASURED, vr::AUX_RATE];
+        let signal = &[vr::Y_MEASURED, vr::AUX_RATE, vr::Y_REFERENCE];
         vec![
             Variable::real_parameter("sample_period", vr::SAMPLE_PERIOD, 0.05, "s", "Sampling period Ts of the measured signal: one sample per period").real_range(Some(MIN_SAMPLE_PERIOD), None),
             Variable::integer_parameter("ar_order", vr::AR_ORDER, d.ar_order as i32, "Order p of the least-squares AR forecaster (on increments)").integer_range(Some(0), Some(fdi_pipeline::estimator::MAX_ORDER as i32)),
@@ -262,6 +300,7 @@ impl FmuModel for FdiMitigation {
             Variable::integer_parameter("classifier_steps", vr::CLASSIFIER_STEPS, d.classifier_steps as i32, "Learned forecasters: samples each Stage I classification is spread over (its classifier run in as many parts of about equal arithmetic, one per sample from the one that completes the image); the level found applies from the sample after the last part. 1 = at once, as offline").integer_range(Some(1), Some(6)),
             Variable::real_input("y_measured", vr::Y_MEASURED, 0.0, "", "The measurement as received, possibly compromised; NaN or Inf is treated as an untrusted sample"),
             Variable::real_input("aux_rate", vr::AUX_RATE, 0.0, "", "Rate of the measured quantity from an independent source (per second), used when use_aux_rate"),
+            Variable::real_input("y_reference", vr::Y_REFERENCE, 0.0, "", "A trusted reading that moves with y_measured, e.g. the receiving robot's own position sensor (same axis) where y_measured is a neighbour's position: the mitigation works on y_measured - y_reference, and y_corrected adds it back. 0 (unconnected) = on y_measured itself. Connected, rate_limit bounds the difference's rate (two robots of 2 m/s each: 4) and aux_rate is the difference's rate. A non-finite value stands for the last finite one (README, \"Relative links\")"),
             Variable::real_output("y_corrected", vr::Y_CORRECTED, "", "The corrected measurement: y_measured when trusted, the forecast when not; never NaN").depends_on(signal),
             Variable::real_output("attack_estimate", vr::ATTACK_ESTIMATE, "", "The injected signal removed, y_measured - y_corrected (0 when trusted or for a non-finite input)").depends_on(signal),
             Variable::boolean_output("alarm", vr::ALARM, "True while the measurement is not trusted").depends_on(signal),
@@ -303,6 +342,7 @@ impl FmuModel for FdiMitigation {
             vr::DRIFT_HORIZON => c.drift_horizon,
             vr::Y_MEASURED => self.y,
             vr::AUX_RATE => self.aux,
+            vr::Y_REFERENCE => self.reference,
             vr::Y_CORRECTED => self.current.y_corrected,
             vr::ATTACK_ESTIMATE => self.current.attack_estimate,
             vr::RESIDUAL_SCORE => self.current.score,
@@ -390,6 +430,10 @@ impl FmuModel for FdiMitigation {
             vr::DRIFT_HORIZON => c.drift_horizon = positive("drift_horizon")?,
             vr::Y_MEASURED => {
                 self.y = x;
+                self.refresh();
+            }
+            vr::Y_REFERENCE => {
+                self.reference = x;
                 self.refresh();
             }
             _ => {
@@ -504,9 +548,15 @@ impl FmuModel for FdiMitigation {
             .as_mut()
             .ok_or_else(|| ModelError::Failed("not initialised".into()))?;
         for _ in 0..n {
-            let e = f.evaluate(self.y, self.aux);
+            let r = if self.reference.is_finite() {
+                self.reference
+            } else {
+                self.held_reference
+            };
+            let e = f.evaluate(self.y - r, self.aux);
             let miscalibrated = f.rate_miscalibrated();
-            f.commit(&e, self.y, self.aux);
+            f.commit(&e, self.y - r, self.aux);
+            self.held_reference = r;
             if f.rate_miscalibrated() && !miscalibrated {
                 let at = self.t0 + self.k as f64 * ts;
                 log.warning(format_args!(
@@ -514,7 +564,7 @@ impl FmuModel for FdiMitigation {
                     f.rate_gain()
                 ));
             }
-            self.current = Output::from(&e);
+            self.current = Self::output(&e, self.y, r);
             if e.alarm != self.last_alarm {
                 let at = self.t0 + self.k as f64 * ts;
                 if e.alarm {
@@ -533,9 +583,9 @@ impl FmuModel for FdiMitigation {
         Ok(())
     }
 
-    /// 3: the gate's state carries the motion since the alarm's anchor (the gain band); 2: the
-    /// mitigator's state carries the reckoning test's.
-    const STATE_VERSION: u32 = 3;
+    /// 4: the held `y_reference`; 3: the gate's state carries the motion since the alarm's
+    /// anchor (the gain band); 2: the mitigator's state carries the reckoning test's.
+    const STATE_VERSION: u32 = 4;
     type Dynamic = Dynamic;
 
     fn dynamic(&self) -> Option<Dynamic> {
@@ -545,15 +595,23 @@ impl FmuModel for FdiMitigation {
             k: self.k,
             current: self.current,
             last_alarm: self.last_alarm,
+            held_reference: self.held_reference,
             mitigator: f.export_state(),
         })
     }
 
     fn restore(&mut self, d: Dynamic) -> Result<(), ModelError> {
         let o = &d.current;
-        let finite = [d.t0, d.time, o.y_corrected, o.attack_estimate, o.score]
-            .iter()
-            .all(|x| x.is_finite());
+        let finite = [
+            d.t0,
+            d.time,
+            o.y_corrected,
+            o.attack_estimate,
+            o.score,
+            d.held_reference,
+        ]
+        .iter()
+        .all(|x| x.is_finite());
         if !finite || !o.status_is_known() {
             return Err(ModelError::BadState(
                 "the clock or the outputs hold a non-finite value or an unknown status".into(),
@@ -569,6 +627,136 @@ impl FmuModel for FdiMitigation {
         self.k = d.k;
         self.current = d.current;
         self.last_alarm = d.last_alarm;
+        self.held_reference = d.held_reference;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Quiet;
+    impl Log for Quiet {
+        fn event(&self, _: std::fmt::Arguments<'_>) {}
+        fn warning(&self, _: std::fmt::Arguments<'_>) {}
+    }
+
+    fn initialised() -> FdiMitigation {
+        let mut m = FdiMitigation::with_models(Err("no models in this test".into()));
+        m.exit_initialization_mode(&Experiment {
+            start_time: 0.0,
+            stop_time: None,
+            tolerance: None,
+        })
+        .expect("the defaults initialise");
+        m
+    }
+
+    /// One sample per step: sets the inputs (the reference first when given), reads the
+    /// outputs, steps.
+    fn run(samples: &[(f64, Option<f64>)]) -> Vec<(f64, f64, bool, i32)> {
+        let mut m = initialised();
+        let ts = m.cfg.sample_period;
+        samples
+            .iter()
+            .enumerate()
+            .map(|(k, &(y, r))| {
+                if let Some(r) = r {
+                    m.set_real(vr::Y_REFERENCE, r).expect("a reference");
+                }
+                m.set_real(vr::Y_MEASURED, y).expect("a measurement");
+                let out = (
+                    m.get_real(vr::Y_CORRECTED),
+                    m.get_real(vr::ATTACK_ESTIMATE),
+                    m.get_boolean(vr::ALARM),
+                    m.get_integer(vr::STATUS),
+                );
+                m.do_step(k as f64 * ts, ts, &Quiet).expect("a step");
+                out
+            })
+            .collect()
+    }
+
+    /// A neighbour's position: the receiver's own track plus a slowly varying offset, with a
+    /// 2 m bias injected in the middle.
+    fn neighbour(k: usize) -> (f64, f64) {
+        let t = k as f64 * 0.05;
+        let own = 0.7 * t + 0.3 * (0.4 * t).sin();
+        let offset = 1.5 + 0.1 * (0.2 * t).cos() + 0.01 * (1.3 * t).sin();
+        let bias = if (100..140).contains(&k) { 2.0 } else { 0.0 };
+        (own + offset + bias, own)
+    }
+
+    #[test]
+    fn with_a_reference_the_mitigation_works_on_the_difference_and_adds_the_reference_back() {
+        let n = 300;
+        let relative = run(&(0..n)
+            .map(|k| (neighbour(k).0, Some(neighbour(k).1)))
+            .collect::<Vec<_>>());
+        let difference = run(&(0..n)
+            .map(|k| (neighbour(k).0 - neighbour(k).1, None))
+            .collect::<Vec<_>>());
+        assert!(relative.iter().any(|o| o.2), "the bias raises the alarm");
+        for (k, (a, b)) in relative.iter().zip(&difference).enumerate() {
+            let (y, own) = neighbour(k);
+            // A sample passed is the measurement itself; a correction is on the difference.
+            let expected = if b.0 == y - own { y } else { b.0 + own };
+            assert_eq!(a.0, expected, "y_corrected at sample {k}");
+            assert_eq!(
+                (a.1, a.2, a.3),
+                (b.1, b.2, b.3),
+                "estimate, alarm, status at sample {k}"
+            );
+        }
+    }
+
+    #[test]
+    fn an_unconnected_reference_is_zero_and_the_measurement_is_mitigated_as_it_is() {
+        let samples: Vec<(f64, Option<f64>)> = (0..200).map(|k| (neighbour(k).0, None)).collect();
+        let zero: Vec<(f64, Option<f64>)> = samples.iter().map(|&(y, _)| (y, Some(0.0))).collect();
+        assert_eq!(initialised().get_real(vr::Y_REFERENCE), 0.0);
+        assert_eq!(run(&samples), run(&zero));
+    }
+
+    #[test]
+    fn a_non_finite_reference_stands_for_the_last_finite_one_and_no_nan_comes_out() {
+        let mut lost: Vec<(f64, Option<f64>)> = (0..200).map(|k| (neighbour(k).0, Some(neighbour(k).1))).collect();
+        let mut held = lost.clone();
+        for k in [60, 61, 62, 150] {
+            lost[k].1 = Some(if k == 150 { f64::INFINITY } else { f64::NAN });
+            held[k].1 = held[k - 1].1;
+        }
+        let (a, b) = (run(&lost), run(&held));
+        assert!(a.iter().all(|o| o.0.is_finite() && o.1.is_finite()));
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn the_held_reference_travels_with_the_fmu_state() {
+        let mut m = initialised();
+        let ts = m.cfg.sample_period;
+        for k in 0..50 {
+            let (y, own) = neighbour(k);
+            m.set_real(vr::Y_REFERENCE, own).expect("a reference");
+            m.set_real(vr::Y_MEASURED, y).expect("a measurement");
+            m.do_step(k as f64 * ts, ts, &Quiet).expect("a step");
+        }
+        let state = m.dynamic().expect("initialised");
+        let mut other = initialised();
+        other.restore(state).expect("the state fits");
+        for x in [&mut m, &mut other] {
+            x.set_real(vr::Y_REFERENCE, f64::NAN).expect("a lost reference");
+            x.set_real(vr::Y_MEASURED, neighbour(50).0).expect("a measurement");
+        }
+        assert_eq!(other.get_real(vr::Y_CORRECTED), m.get_real(vr::Y_CORRECTED));
+        assert_eq!(other.get_real(vr::RESIDUAL_SCORE), m.get_real(vr::RESIDUAL_SCORE));
+        // Held at 0 instead, the difference jumps by the receiver's whole position.
+        let mut zero = initialised();
+        zero.restore(m.dynamic().expect("initialised")).expect("the state fits");
+        zero.held_reference = 0.0;
+        zero.set_real(vr::Y_REFERENCE, f64::NAN).expect("a lost reference");
+        zero.set_real(vr::Y_MEASURED, neighbour(50).0).expect("a measurement");
+        assert!(zero.get_real(vr::RESIDUAL_SCORE).abs() > 10.0 * m.get_real(vr::RESIDUAL_SCORE).abs());
     }
 }

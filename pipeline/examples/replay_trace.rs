@@ -9,7 +9,9 @@
 //! `cargo xtask campaign --trace N FILE --full` writes the trace; then
 //! `cargo run --release -p fdi-pipeline --example replay_trace -- FILE [FROM [TO]]`
 //! (sample indices, default the whole run). Only traces of runs on the default
-//! parameters (`sample_period` 0.05 s, `use_aux_rate` either way) are replayed.
+//! parameters (`sample_period` 0.05 s, `use_aux_rate` either way; `rate_limit` as a
+//! relative link sets it) are replayed; a relative link's trace (`--relative-links`) is
+//! replayed, and printed, relative to the receiving robot's own reading.
 
 use std::process::ExitCode;
 
@@ -34,6 +36,8 @@ fn replay(args: &[String]) -> Result<(), String> {
         let default = match name.as_str() {
             "sample_period" => value.as_f64() == Some(0.05),
             "use_aux_rate" => value.is_boolean(),
+            // A relative link's rate limit (`--relative-links`).
+            "rate_limit" => value.as_f64().is_some_and(|r| r.is_finite() && r >= 0.0),
             _ => false,
         };
         if !default {
@@ -44,15 +48,28 @@ fn replay(args: &[String]) -> Result<(), String> {
         .get("use_aux_rate")
         .and_then(|v| v.as_bool())
         .unwrap_or(false);
-    let (y, attacked, rate) = (
+    let (mut y, mut attacked, rate) = (
         series(&doc, "y")?,
         series(&doc, "y_attacked")?,
         series(&doc, "aux_rate")?,
     );
+    // A relative link: the mitigator saw the measurements less the receiver's own reading
+    // (`aux_rate` is recorded as it was given); every column below is relative to it.
+    if doc.get("y_reference").is_some() {
+        let reference = series(&doc, "y_reference")?;
+        for ((y, a), r) in y.iter_mut().zip(&mut attacked).zip(&reference) {
+            *y -= r;
+            *a -= r;
+        }
+    }
     let (from, to) = (index(1, 0)?, index(2, attacked.len())?.min(attacked.len()));
     let defaults = MitigatorConfig::default();
     let cfg = MitigatorConfig {
         ar: ArConfig { use_aux, ..defaults.ar },
+        rate_limit: mitigation
+            .get("rate_limit")
+            .and_then(|v| v.as_f64())
+            .unwrap_or(defaults.rate_limit),
         ..defaults
     };
     let ts = cfg.ar.rate_gain;

@@ -50,7 +50,7 @@ fn trace(index: usize, path: &Path, scope: Scope, options: &Options) -> Result<(
     let twin = run(&twin_setup(&case.route, case.seed, options.noise_std()))?;
     let t = options.simulate(&setup, &twin)?.0;
     let plain = run(&unmitigated)?;
-    let doc = serde_json::json!({
+    let mut doc = serde_json::json!({
         "case": format!("{} / {} / {} / {} / seed {}", case.route.name, case.link.name, case.attack.name, case.timing.name(), case.seed),
         "link": [setup.link.from, setup.link.to, setup.link.axis],
         "stop_time": setup.stop_time,
@@ -68,6 +68,9 @@ fn trace(index: usize, path: &Path, scope: Scope, options: &Options) -> Result<(
         "deviation_mitigated": deviation(&t, &twin, robot),
         "deviation_unmitigated": deviation(&plain, &twin, robot),
     });
+    if setup.relative {
+        doc["y_reference"] = t.reference.clone().into();
+    }
     write(path, &doc.to_string())
 }
 
@@ -151,6 +154,12 @@ pub struct Settings {
     /// sensor.
     #[arg(long = "noise-std", value_name = "M")]
     noise_std: Option<f64>,
+    /// Wires the links between two robots relative to the receiving robot: its own position
+    /// sensor is FdiMitigation's y_reference (its odometry is taken off aux_rate), at
+    /// rate_limit 4 m/s (two robots at 2 m/s each). The leader's own sensor links stay on
+    /// the measurement itself.
+    #[arg(long = "relative-links")]
+    relative_links: bool,
 }
 
 impl Settings {
@@ -164,17 +173,36 @@ impl Settings {
             options.plant.push((Box::leak(name.into_boxed_str()), value));
         }
         options.sensor_noise = self.noise_std;
+        options.relative_links = self.relative_links;
         self.threads
             .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()))
     }
 }
 
-/// The summary's first line where `--noise-std` set the sensors' noise (none otherwise, so
-/// that the default summary reads as before).
+/// The summary's first lines where `--noise-std` set the sensors' noise or
+/// `--relative-links` the wiring (none otherwise, so that the default summary reads as
+/// before).
 fn noise_line(options: &Options) -> String {
-    options.sensor_noise.map_or_else(String::new, |m| {
+    let mut s = options.sensor_noise.map_or_else(String::new, |m| {
         format!("Position sensors' noise: {m} m (`--noise-std`), the twins' included.\n\n")
-    })
+    });
+    if options.relative_links {
+        // A `--set rate_limit=` comes after the relative links' own and is the one in force.
+        let rate_limit = options
+            .mitigation
+            .iter()
+            .rev()
+            .find_map(|&(name, value)| match (name, value) {
+                ("rate_limit", Value::Real(r)) => Some(r),
+                ("rate_limit", Value::Int(r)) => Some(f64::from(r)),
+                _ => None,
+            })
+            .unwrap_or(fdi_campaign::RELATIVE_RATE_LIMIT);
+        s += &format!(
+            "Links between two robots relative to the receiving robot (`--relative-links`): its own position sensor is `y_reference`, `rate_limit` {rate_limit} there.\n\n"
+        );
+    }
+    s
 }
 
 /// `NAME=VALUE`: an integer, a boolean or a real, by how VALUE reads.

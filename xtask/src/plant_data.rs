@@ -218,6 +218,7 @@ pub fn main(out: &Path, threads: usize) -> Result<(), String> {
             models: None,
             stop_time: c.route.duration,
             noise_free: false,
+            relative: false,
         })
     });
     let (mut y, mut ya, mut a, mut offsets, mut att_entries) =

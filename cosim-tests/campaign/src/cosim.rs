@@ -126,6 +126,10 @@ pub struct Setup {
     /// The link carries the sending robot's true position instead of its sensor's reading
     /// (a reference: what a noise-free sensor in this link alone changes).
     pub noise_free: bool,
+    /// FdiMitigation works on the link relative to the receiving robot: its `y_reference` is
+    /// the receiver's own position sensor (same axis), and `aux_rate` the difference of the
+    /// two odometries.
+    pub relative: bool,
 }
 
 impl Setup {
@@ -144,6 +148,7 @@ impl Setup {
             models: None,
             stop_time,
             noise_free: false,
+            relative: false,
         }
     }
 }
@@ -182,6 +187,8 @@ pub struct Trace {
     pub status: Vec<i32>,
     /// The rate FdiMitigation's `aux_rate` was given (NaN without mitigation).
     pub aux: Vec<f64>,
+    /// FdiMitigation's `y_reference` (0 unless [`Setup::relative`]).
+    pub reference: Vec<f64>,
 }
 
 impl Trace {
@@ -196,6 +203,7 @@ impl Trace {
         self.alarm.extend(more.alarm);
         self.status.extend(more.status);
         self.aux.extend(more.aux);
+        self.reference.extend(more.reference);
     }
 }
 
@@ -207,6 +215,7 @@ struct MitigationVrs {
     corrected: u32,
     alarm: u32,
     status: Option<u32>,
+    reference: u32,
 }
 
 /// The three models of one run, coupled: one [`Loop::step`] per communication point.
@@ -221,6 +230,7 @@ struct Loop {
     odom: &'static str,
     all_links: Vec<(usize, usize)>,
     noise_free: bool,
+    relative: bool,
 }
 
 impl Loop {
@@ -253,6 +263,7 @@ impl Loop {
                     corrected: m.vr("y_corrected")?,
                     alarm: m.vr("alarm")?,
                     status: m.has("status").then(|| m.vr("status")).transpose()?,
+                    reference: m.vr("y_reference")?,
                 };
                 Some((m, vrs))
             }
@@ -267,6 +278,7 @@ impl Loop {
             odom: ["vx_odom", "vy_odom"][link.2],
             all_links,
             noise_free: setup.noise_free,
+            relative: setup.relative,
         })
     }
 
@@ -294,9 +306,15 @@ impl Loop {
                 a + m.model.get_real(aa)
             };
         }
-        let (mut y_cor, mut alarm, mut status, mut aux) = (y_att, false, 0, f64::NAN);
+        let (mut y_cor, mut alarm, mut status, mut aux, mut reference) = (y_att, false, 0, f64::NAN, 0.0);
         if let Some((m, v)) = self.mitigation.as_mut() {
             aux = self.plant.model.get_real(output_vr(j, self.odom));
+            if self.relative {
+                // The receiver's own position sensor, and its odometry off the rate.
+                reference = meas[i][axis];
+                aux -= self.plant.model.get_real(output_vr(i, self.odom));
+                m.model.set_real(v.reference, reference).map_err(|e| e.to_string())?;
+            }
             m.model.set_real(v.y, y_att).map_err(|e| e.to_string())?;
             m.model.set_real(v.aux, aux).map_err(|e| e.to_string())?;
             y_cor = m.model.get_real(v.corrected);
@@ -323,6 +341,7 @@ impl Loop {
         tr.alarm.push(alarm);
         tr.status.push(status);
         tr.aux.push(aux);
+        tr.reference.push(reference);
         self.plant.model.do_step(t, STEP, &NoLog).map_err(|e| e.to_string())?;
         for m in &mut self.attack {
             m.model.do_step(t, STEP, &NoLog).map_err(|e| e.to_string())?;

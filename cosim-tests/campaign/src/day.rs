@@ -15,7 +15,7 @@
 use crate::cosim::{run, Setup, Trace, Value, STEP};
 use crate::matrix::{attacks, Attack, LinkCase, LINKS};
 use crate::metrics::{attack_figures, clean_figures, AttackFigures, CleanFigures};
-use crate::{mitigation_parameters, parallel, Options};
+use crate::{parallel, Options};
 
 /// The test suite's day: two episodes.
 pub const SMOKE_HOURS: f64 = 0.75;
@@ -127,6 +127,7 @@ fn window(t: &Trace, k0: usize, k1: usize) -> Trace {
         alarm: t.alarm[k0..k1].to_vec(),
         status: t.status[k0..k1].to_vec(),
         aux: t.aux[k0..k1].to_vec(),
+        reference: t.reference[k0..k1].to_vec(),
     }
 }
 
@@ -183,12 +184,13 @@ pub fn working_day(
         let robot = c.link.link.attacked_robot();
         let mut plant = day_plant(c.seed, hours, options.noise_std());
         plant.extend(options.plant.iter().copied());
-        let mut mitigation = mitigation_parameters(&c.link);
-        mitigation.extend(options.mitigation.iter().copied());
+        let mitigation = options.mitigation_on(&c.link);
+        let relative = options.relative(&c.link);
         let clean = Setup {
             plant: plant.clone(),
             link: c.link.link,
             mitigation: Some(mitigation.clone()),
+            relative,
             models: options.models.clone(),
             ..twin_of(c.seed)
         };
@@ -206,6 +208,7 @@ pub fn working_day(
             attack: plan.iter().map(|e| episode_parameters(e, c.seed)).collect(),
             mitigation: Some(mitigation),
             models: options.models.clone(),
+            relative,
             ..twin_of(c.seed)
         };
         let m = run(&attacked)?;

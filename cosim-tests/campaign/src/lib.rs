@@ -69,7 +69,15 @@ pub struct Options {
     /// Every run with the mitigation as the per-hop oracle over these forecasters instead
     /// ([`cosim::run_oracle`]).
     pub oracle: Option<Oracle>,
+    /// The links between two robots wired relative to the receiver (see
+    /// [`cosim::Setup::relative`]), at [`RELATIVE_RATE_LIMIT`] (README, "Relative links");
+    /// the leader's own sensor links stay on the measurement itself.
+    pub relative_links: bool,
 }
+
+/// `rate_limit` on a relative link: two robots each at the plant's top speed
+/// (`wheel_radius * wheel_speed_max` = 2 m/s) change their difference at up to twice it.
+pub const RELATIVE_RATE_LIMIT: f64 = 4.0;
 
 impl Options {
     /// The position sensors' noise of every run [m].
@@ -96,6 +104,22 @@ impl Options {
         }
     }
 
+    /// Whether FdiMitigation works on `link` relative to the receiving robot.
+    pub fn relative(&self, link: &LinkCase) -> bool {
+        self.relative_links && link.link.from != link.link.to
+    }
+
+    /// FdiMitigation's parameters on `link`: its defaults, the relative wiring's rate limit
+    /// where it applies, then the settings (which a setting can override).
+    pub fn mitigation_on(&self, link: &LinkCase) -> Vec<(&'static str, Value)> {
+        let mut p = mitigation_parameters(link);
+        if self.relative(link) {
+            p.push(("rate_limit", Value::Real(RELATIVE_RATE_LIMIT)));
+        }
+        p.extend(self.mitigation.iter().copied());
+        p
+    }
+
     fn runs(&self, link: &LinkCase) -> bool {
         !(link.use_aux && self.learned())
     }
@@ -110,11 +134,6 @@ pub fn attack_parameters(case: &Case) -> Vec<(&'static str, Value)> {
     p
 }
 
-fn with_options(mut p: Vec<(&'static str, Value)>, options: &Options) -> Vec<(&'static str, Value)> {
-    p.extend(options.mitigation.iter().copied());
-    p
-}
-
 /// The setups of an attacked case: (mitigated, unmitigated).
 pub fn attacked_setups(case: &Case, options: &Options) -> (Setup, Setup) {
     let mut plant = plant_parameters(&case.route, case.seed, options.noise_std());
@@ -123,10 +142,11 @@ pub fn attacked_setups(case: &Case, options: &Options) -> (Setup, Setup) {
         plant,
         link: case.link.link,
         attack: vec![attack_parameters(case)],
-        mitigation: Some(with_options(mitigation_parameters(&case.link), options)),
+        mitigation: Some(options.mitigation_on(&case.link)),
         models: options.models.clone(),
         stop_time: case.route.duration,
         noise_free: false,
+        relative: options.relative(&case.link),
     };
     let unmitigated = Setup {
         mitigation: None,
@@ -145,9 +165,10 @@ pub fn clean_setup(route: &Route, link: &LinkCase, seed: i32, options: &Options)
     plant.extend(options.plant.iter().copied());
     Setup {
         plant,
-        mitigation: Some(with_options(mitigation_parameters(link), options)),
+        mitigation: Some(options.mitigation_on(link)),
         models: options.models.clone(),
         link: link.link,
+        relative: options.relative(link),
         ..twin_setup(route, seed, options.noise_std())
     }
 }

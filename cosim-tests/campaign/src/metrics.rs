@@ -180,6 +180,7 @@ mod tests {
             alarm: a.iter().map(|&v| v != 0.0).collect(),
             status: vec![0; n],
             aux: vec![f64::NAN; n],
+            reference: vec![0.0; n],
         }
     }
 

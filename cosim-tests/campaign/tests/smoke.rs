@@ -9,7 +9,9 @@
 //! --smoke --out cosim-tests/campaign/reference/day`; the drawn routes' with the envelope
 //! judging the measurement itself and the 2 s bound (the rule before the pace): `cargo
 //! xtask campaign --smoke --drawn-routes --set follow_at_plant_pace=false --set
-//! max_mitigation=2 --out cosim-tests/campaign/reference/measured`.
+//! max_mitigation=2 --out cosim-tests/campaign/reference/measured`; the drawn routes' with
+//! the links between robots relative to the receiver: `cargo xtask campaign --smoke
+//! --drawn-routes --relative-links --out cosim-tests/campaign/reference/relative`.
 
 use std::collections::HashMap;
 use std::sync::OnceLock;
@@ -46,6 +48,19 @@ fn measured() -> &'static Results {
             ..Options::default()
         };
         campaign(Scope::DrawnSmoke, 2, &options).expect("the drawn smoke campaign judged as measured runs")
+    })
+}
+
+/// The drawn routes' smoke subset with the links between two robots relative to the
+/// receiving robot (README, "Relative links").
+fn relative() -> &'static Results {
+    static R: OnceLock<Results> = OnceLock::new();
+    R.get_or_init(|| {
+        let options = Options {
+            relative_links: true,
+            ..Options::default()
+        };
+        campaign(Scope::DrawnSmoke, 2, &options).expect("the drawn smoke campaign on relative links runs")
     })
 }
 
@@ -151,6 +166,42 @@ fn harm_only_where_admitted(r: &Results, reference_csv: &str, one_in: usize) {
         admitted.len() * one_in <= r.attacked.len(),
         "harm in more than one run in {one_in}: {admitted:#?}"
     );
+}
+
+#[test]
+fn on_relative_links_harm_only_where_the_reference_admits_it() {
+    harm_only_where_admitted(relative(), "relative/attacked.csv", 70);
+}
+
+#[test]
+fn on_relative_links_figures_are_no_worse_than_the_reference() {
+    no_worse_than_reference(relative(), "relative/");
+}
+
+#[test]
+fn on_relative_links_without_attack_the_output_stays_the_measurement() {
+    output_stays_the_measurement(relative());
+}
+
+#[test]
+fn relative_links_do_less_harm_on_the_links_between_robots_and_the_same_on_the_leaders_own() {
+    let harmful = |r: &Results, between: bool| {
+        rows(&report::attacked_csv(r))
+            .iter()
+            .filter(|r| r["link"].contains("follower") == between && r["no_harm"] == "false")
+            .count()
+    };
+    assert!(harmful(relative(), true) < harmful(drawn(), true));
+    // The leader's own links are wired as before: the same runs, figure for figure.
+    let own = |r: &Results| -> Vec<String> {
+        report::attacked_csv(r)
+            .lines()
+            .filter(|l| l.contains("leader sensor"))
+            .map(String::from)
+            .collect()
+    };
+    assert_eq!(own(relative()), own(drawn()));
+    assert_eq!(harmful(relative(), false), harmful(drawn(), false));
 }
 
 #[test]
