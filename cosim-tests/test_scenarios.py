@@ -29,7 +29,11 @@ REFERENCE = {
     (2, "mitigated"): 0.374,
     (2, "mitigated, long free run"): 0.338,
     (2, "mitigated, long free run, no envelope"): 0.042,
+    (2, "mitigated, relative to robot 2"): 0.309,
 }
+# Scenario II's link relative to the receiving robot: robot 2's own sensor as y_reference,
+# the rate limit of a difference of two robots (README, "Relative links").
+RELATIVE = {"rate_limit": 4.0}
 
 
 @pytest.fixture(scope="module")
@@ -42,6 +46,8 @@ def runs(dist):
         out[sc, "mitigated, long free run"] = run(Setup(scenario=sc, mitigation_parameters=LONG_FREE_RUN), dist)
         out[sc, "mitigation only"] = run(Setup(scenario=sc, attack=False, mitigation=True), dist)
     out[2, "mitigated, long free run, no envelope"] = run(Setup(scenario=2, mitigation_parameters=NO_ENVELOPE), dist)
+    out[2, "mitigated, relative to robot 2"] = run(Setup(scenario=2, relative=True, mitigation_parameters=RELATIVE), dist)
+    out[2, "relative, mitigation only"] = run(Setup(scenario=2, attack=False, relative=True, mitigation_parameters=RELATIVE), dist)
     out[1, "mitigated, signal only"] = run(Setup(scenario=1, use_aux=False), dist)
     out[1, "mitigated, signal only, long free run"] = run(Setup(scenario=1, use_aux=False, mitigation_parameters=LONG_FREE_RUN), dist)
     return out
@@ -136,3 +142,14 @@ def test_odometry_catches_a_slow_ramp(dist, runs, rate):
     assert first - 3.0 < 1.0
     d = deviation(r, runs[1, "clean"], 0)
     assert d.max() < 0.05
+
+
+def test_relative_to_the_receiver_scenario_ii_is_mitigated_better_and_untouched_without_attack(runs):
+    clean = runs[2, "clean"]
+    dev = {k: deviation(runs[2, k], clean, 1).max() for k in ("mitigated", "mitigated, relative to robot 2")}
+    assert dev["mitigated, relative to robot 2"] < dev["mitigated"]
+    r = runs[2, "relative, mitigation only"]
+    assert not r.link["alarm"].any()
+    # A sample that passes is the measurement itself, not (y - r) + r.
+    np.testing.assert_array_equal(r.link["y_corrected"], r.link["y_attacked"])
+    np.testing.assert_array_equal(r.pose, clean.pose)
