@@ -543,16 +543,13 @@ impl FmuModel for FdiMitigation {
     fn do_step(&mut self, t: f64, h: f64, log: &dyn Log) -> Result<(), ModelError> {
         let ts = self.cfg.sample_period;
         let n = fmi_export::samples_until(self.t0, self.k, ts, t + h)?;
+        // The inputs are held over the step, and so is the reference they are taken against.
+        let r = self.reference();
         let f = self
             .filter
             .as_mut()
             .ok_or_else(|| ModelError::Failed("not initialised".into()))?;
         for _ in 0..n {
-            let r = if self.reference.is_finite() {
-                self.reference
-            } else {
-                self.held_reference
-            };
             let e = f.evaluate(self.y - r, self.aux);
             let miscalibrated = f.rate_miscalibrated();
             f.commit(&e, self.y - r, self.aux);
