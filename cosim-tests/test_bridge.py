@@ -20,14 +20,19 @@ SKIPPED = 300  # never sent: a gap in the sequence, fed as a lost sample
 GARBAGE = [b"", b"\x01" * 7, b"\x02" * 25, b"\x03" * 16]
 
 
+def route(t):
+    """A robot's speed and x: accelerates from rest, cruises at 0.7 m/s, stops at t = 15 s
+    and dwells."""
+    v = np.clip(np.minimum(t / 2.0, 1.0) * 0.7, 0, None) * (t < 15.0)
+    return v, np.cumsum(v) * TS
+
+
 def recorded_stream(seed=7):
-    """A robot's x with noise 0.02 m: accelerates from rest, cruises at 0.7 m/s, stops at
-    t = 15 s and dwells; a 1 m chirp (0.5 to 2 Hz) is injected from 4 s to 9 s. The rate is
-    the true speed with odometry noise."""
+    """The robot's x (`route`) with noise 0.02 m; a 1 m chirp (0.5 to 2 Hz) is injected
+    from 4 s to 9 s. The rate is the true speed with odometry noise."""
     rng = np.random.default_rng(seed)
     t = np.arange(N) * TS
-    v = np.clip(np.minimum(t / 2.0, 1.0) * 0.7, 0, None) * (t < 15.0)
-    x = np.cumsum(v) * TS
+    v, x = route(t)
     f = 0.5 + (2.0 - 0.5) * (t - 4.0) / 10.0
     attack = np.where((t >= 4.0) & (t < 9.0), np.sin(2 * np.pi * f * (t - 4.0)), 0.0)
     y = x + rng.normal(0.0, 0.02, N) + attack
@@ -36,14 +41,15 @@ def recorded_stream(seed=7):
     return t, y, rate
 
 
-def through_the_fmu(dist, parameters, y, rate):
+def through_the_fmu(dist, parameters, y, rate, reference=None):
     fmu = Fmu(os.path.join(dist, "FdiMitigation.fmu"), "bridge-twin", parameters)
     names = ["y_corrected", "attack_estimate", "residual_score"]
-    vr_in = [fmu.vr("y_measured"), fmu.vr("aux_rate")]
+    vr_in = [fmu.vr("y_measured"), fmu.vr("aux_rate"), fmu.vr("y_reference")]
+    reference = np.zeros(len(y)) if reference is None else reference
     out = []
     try:
-        for k in range(N):
-            fmu.set_reals(vr_in, [float(y[k]), float(rate[k])])
+        for k in range(len(y)):
+            fmu.set_reals(vr_in, [float(y[k]), float(rate[k]), float(reference[k])])
             fmu.step(k * TS, TS)
             yc, est, score = fmu.get_reals([fmu.vr(n) for n in names])
             out.append((yc, est, fmu.get("alarm"), fmu.get("status"), score))
@@ -112,6 +118,49 @@ def test_the_bridge_gives_the_fmus_outputs_bit_for_bit(dist, bridge, use_aux_rat
         assert s.get("rate_miscalibrated") is (False if use_aux_rate else None), s
         assert s["rate_handovers"] == 0
         assert b.alive()
+    finally:
+        z.close()
+
+
+def test_a_stream_relative_to_a_reference_gives_the_fmus_relative_outputs_bit_for_bit(dist, bridge):
+    # A follower's link: the neighbour's attacked x (`recorded_stream`) against the
+    # receiver's own x, 0.8 m behind with its own noise, on `keys.reference`. The first
+    # UNREFERENCED samples come before any reference: passed on as they are (warming up),
+    # not fed. The filter starts at the first reference, as an FMU started there with
+    # `y_reference` connected; a NaN reference is rejected and the last one stands for it,
+    # as the FMU holds it.
+    unreferenced, lost_reference = 20, 200
+    t, y, _ = recorded_stream()
+    own = route(t)[1] - 0.8 + np.random.default_rng(3).normal(0.0, 0.02, N)
+    own[lost_reference] = np.nan
+    parameters = {"rate_limit": 4.0}
+    expected = through_the_fmu(dist, parameters, y[unreferenced:], np.zeros(N), own[unreferenced:])
+    assert any(e[2] for e in expected), "the attack raises the alarm in the FMU"
+    assert any(e[0] != y[unreferenced + k] for k, e in enumerate(expected)), "the FMU corrects"
+
+    b = bridge({"filter": parameters, "keys": {"reference": "robot/*/own/x"}, "queue_depth": 100000})
+    z = session([b.endpoint])
+    try:
+        records = Collector(z, "robot/r3/pose/record", record)
+        time.sleep(0.5)
+        for k in range(N):
+            if k >= unreferenced:
+                z.put("robot/r3/own/x", measurement(k, t[k], own[k]))
+            z.put("robot/r3/pose/measured", measurement(k, t[k], y[k]))
+        got = {r[1][0]: r[1] for r in records.wait_for(N)}
+        assert sorted(got) == list(range(N))
+        for k in range(unreferenced):
+            assert got[k][3:] == (y[k], 0.0, False, 3, 0.0), got[k]
+        mismatches = [
+            (k, got[k][3:], expected[k - unreferenced])
+            for k in range(unreferenced, N)
+            if got[k][3:] != tuple(expected[k - unreferenced])
+        ]
+        assert not mismatches, f"{len(mismatches)} samples differ, first {mismatches[:3]}"
+        s = b.stats(z)["per_stream"]["r3"]
+        assert s["unreferenced"] == unreferenced, s
+        assert s["rejected"] == 2, s  # the NaN measurement and the NaN reference
+        assert s["published"] == N, s
     finally:
         z.close()
 

@@ -19,7 +19,7 @@ import xxhash
 import zenoh
 
 from bridge_peer import ROOT, BridgeProcess, Collector, session, wait_until
-from test_bridge import N, SKIPPED, TS, recorded_stream, through_the_fmu
+from test_bridge import N, SKIPPED, TS, recorded_stream, route, through_the_fmu
 
 # RIHS01 (REP 2011): sha256 of the type description as JSON, default values left out.
 NESTED, INT32, UINT32, DOUBLE, BOOLEAN, STRING, ARRAY = 1, 6, 7, 11, 15, 17, 48
@@ -364,5 +364,35 @@ def test_the_bridge_is_a_node_of_the_ros_graph_and_its_stream_endpoints_go_with_
         assert wait_until(lambda: graph_tokens(z) == []), graph_tokens(z)
         assert wait_until(lambda: node in gone()), changes
         watcher.undeclare()
+    finally:
+        z.close()
+
+
+def test_the_ros2_mode_takes_the_reference_from_a_point_stamped_and_gives_the_fmus_relative_outputs(dist, bridge):
+    # The neighbour's attacked x against the receiver's own pose (a PointStamped, its x),
+    # from the first sample on: bit for bit the FMU's with `y_reference` connected. The
+    # reference's subscription is in the graph, keep last 1 like the rate's.
+    t, y, _ = recorded_stream()
+    own = route(t)[1] - 0.8 + np.random.default_rng(3).normal(0.0, 0.02, N)
+    parameters = {"rate_limit": 4.0}
+    expected = through_the_fmu(dist, parameters, y, np.zeros(N), own)
+    assert any(e[0] != y[k] for k, e in enumerate(expected)), "the FMU corrects"
+
+    b = bridge({"format": "ros2", "keys": {"reference": "robot/*/own"}, "filter": parameters, "queue_depth": 100000})
+    z = session([b.endpoint])
+    try:
+        corrected = Collector(z, key("robot/r4/pose/corrected", "geometry_msgs/msg/PointStamped"), lambda p: p.to_bytes())
+        time.sleep(0.5)
+        for k in range(N):
+            z.put(key("robot/r4/own", "geometry_msgs/msg/PointStamped"), point_stamped(t[k], own[k], 9.0, 0.0), attachment=attachment(k + 1))
+            z.put(key("robot/r4/pose/measured", "geometry_msgs/msg/PointStamped"), point_stamped(t[k], y[k], 2.5, 0.0), attachment=attachment(k + 1))
+        got = [decode_point_stamped(m)[2] for _, m in corrected.wait_for(N)]
+        mismatches = [(k, g, e[0]) for k, (g, e) in enumerate(zip(got, expected)) if g != e[0]]
+        assert len(got) == N and not mismatches, f"{len(got)} samples, {len(mismatches)} differ, first {mismatches[:3]}"
+        s = b.stats(z)["per_stream"]["r4"]
+        assert (s["unreferenced"], s["published"]) == (0, N), s
+        subscriptions = [tok for tok in graph_tokens(z) if tok.split("/")[5] == "MS" and "%robot%r4%own/" in tok]
+        assert len(subscriptions) == 1 and "geometry_msgs::msg::dds_::PointStamped_" in subscriptions[0], graph_tokens(z)
+        assert read_qos(subscriptions[0].split("/")[12], 2) == (1, 2, 1, 1), subscriptions
     finally:
         z.close()

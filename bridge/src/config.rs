@@ -16,6 +16,9 @@ pub struct Keys {
     pub measured: String,
     /// The independent rate of each stream (e.g. odometry), optional.
     pub rate: Option<String>,
+    /// The trusted reading each stream is taken relative to, optional: the receiving
+    /// robot's own position where the stream is a neighbour's (README, "Relative links").
+    pub reference: Option<String>,
     /// Liveliness tokens of the publishers: a token that ends evicts its stream, optional.
     pub alive: Option<String>,
     /// The corrected measurement, one per sample.
@@ -33,6 +36,7 @@ impl Default for Keys {
         Keys {
             measured: "robot/*/pose/measured".into(),
             rate: None,
+            reference: None,
             alive: Some("robot/*/alive".into()),
             corrected: "robot/{id}/pose/corrected".into(),
             record: Some("robot/{id}/pose/record".into()),
@@ -49,9 +53,9 @@ pub enum Format {
     /// zenoh's native serialisation (`zenoh_ext::z_serialize`): an `f64`, or the tuple
     /// `(u64 sequence, f64 time, f64 value)`.
     Native,
-    /// What `rmw_zenoh` puts on the wire ([`crate::ros2`]): the measured, rate, corrected,
-    /// alarm and status keys are ROS 2 topics (`PointStamped`, `Odometry`, `PointStamped`,
-    /// `Bool`, `Int32`); the record stays native.
+    /// What `rmw_zenoh` puts on the wire ([`crate::ros2`]): the measured, rate, reference,
+    /// corrected, alarm and status keys are ROS 2 topics (`PointStamped`, `Odometry`,
+    /// `PointStamped`, `PointStamped`, `Bool`, `Int32`); the record stays native.
     Ros2,
 }
 
@@ -133,6 +137,7 @@ impl BridgeConfig {
         for (name, key) in [
             ("measured", Some(&self.keys.measured)),
             ("rate", self.keys.rate.as_ref()),
+            ("reference", self.keys.reference.as_ref()),
             ("alive", self.keys.alive.as_ref()),
         ] {
             if let Some(k) = key {
@@ -182,6 +187,10 @@ impl BridgeConfig {
                 Keys {
                     measured: ros2::data_key(d, &k.measured, ros2::POINT_STAMPED),
                     rate: k.rate.as_deref().map(|t| ros2::data_key(d, t, ros2::ODOMETRY)),
+                    reference: k
+                        .reference
+                        .as_deref()
+                        .map(|t| ros2::data_key(d, t, ros2::POINT_STAMPED)),
                     alive: k.alive.clone(),
                     corrected: ros2::data_key(d, &k.corrected, ros2::POINT_STAMPED),
                     record: k.record.clone(),

@@ -2,7 +2,7 @@
 //! the filters and publish.
 //!
 //! Every stream (the `*` chunk of the measured key) has a bounded queue; a zenoh callback
-//! decodes the payload, takes the stream's latest rate, queues the sample and wakes the
+//! decodes the payload, takes the stream's latest rate and reference, queues the sample and wakes the
 //! stream's worker. The worker runs the filter on the samples in order and publishes, so
 //! no filter ever runs inside a zenoh callback. Each worker also keeps the staleness
 //! watchdog of its streams.
@@ -49,9 +49,12 @@ pub struct Counters {
     /// mitigated signal only from then on (with the rate only; at most 1 per stream and
     /// filter, a restart starts a new check).
     pub rate_handovers: AtomicU64,
+    /// With a reference key: samples that came before the stream's first reference, passed
+    /// on as they are (status warming up) and not fed to the filter.
+    pub unreferenced: AtomicU64,
 }
 
-const COUNTERS: usize = 9;
+const COUNTERS: usize = 10;
 
 const COUNTER_NAMES: [&str; COUNTERS] = [
     "received",
@@ -63,6 +66,7 @@ const COUNTER_NAMES: [&str; COUNTERS] = [
     "restarts",
     "publish_errors",
     "rate_handovers",
+    "unreferenced",
 ];
 
 impl Counters {
@@ -77,6 +81,7 @@ impl Counters {
             &self.restarts,
             &self.publish_errors,
             &self.rate_handovers,
+            &self.unreferenced,
         ]
     }
 
@@ -110,6 +115,8 @@ struct Input {
     message: Option<Box<PointStamped>>,
     /// The stream's latest rate when the sample arrived (0 before any).
     aux: f64,
+    /// The stream's latest reference when the sample arrived (NaN before any).
+    reference: f64,
     arrived: Instant,
 }
 
@@ -121,6 +128,8 @@ pub struct Stream {
     scheduled: AtomicBool,
     /// The latest rate, as f64 bits (NaN: none yet).
     rate: AtomicU64,
+    /// The latest finite reference, as f64 bits (NaN: none yet).
+    reference: AtomicU64,
     pub counters: Counters,
     /// The last published status and alarm, for the counters' report.
     status: AtomicI32,
@@ -183,6 +192,7 @@ pub struct Shared {
     models: Result<Arc<Models>, String>,
     measured: StreamPattern,
     rate: Option<StreamPattern>,
+    reference: Option<StreamPattern>,
     alive: Option<StreamPattern>,
     streams: Mutex<HashMap<Arc<str>, Arc<Stream>>>,
     workers: Vec<mpsc::Sender<Job>>,
@@ -221,6 +231,7 @@ impl Shared {
             queue: Mutex::new(VecDeque::with_capacity(self.cfg.queue_depth)),
             scheduled: AtomicBool::new(false),
             rate: AtomicU64::new(f64::NAN.to_bits()),
+            reference: AtomicU64::new(f64::NAN.to_bits()),
             counters: Counters::default(),
             status: AtomicI32::new(-1),
             alarm: AtomicBool::new(false),
@@ -264,6 +275,7 @@ impl Shared {
             reading,
             message,
             aux: if rate.is_nan() { 0.0 } else { rate },
+            reference: f64::from_bits(s.reference.load(Ordering::Acquire)),
             arrived: Instant::now(),
         };
         {
@@ -280,10 +292,6 @@ impl Shared {
     }
 
     fn on_rate(&self, sample: &Sample) {
-        let Some(id) = self.rate.as_ref().and_then(|p| p.stream(sample.key_expr().as_str())) else {
-            return;
-        };
-        let s = self.stream(id);
         let rate = match self.cfg.format {
             Format::Native => payload::decode(sample.payload()).map(|r| r.value).ok(),
             Format::Ros2 => Odometry::decode(&sample.payload().to_bytes())
@@ -291,8 +299,36 @@ impl Shared {
                 .map(|o| o.rate(self.cfg.ros2.rate_from))
                 .filter(|r| r.is_finite()),
         };
-        match rate {
-            Some(r) => s.rate.store(r.to_bits(), Ordering::Release),
+        self.store_latest(sample, self.rate.as_ref(), rate, |s| &s.rate);
+    }
+
+    fn on_reference(&self, sample: &Sample) {
+        let reference = match self.cfg.format {
+            Format::Native => payload::decode(sample.payload()).map(|r| r.value).ok(),
+            Format::Ros2 => PointStamped::decode(&sample.payload().to_bytes())
+                .ok()
+                .map(|m| m.get(self.cfg.ros2.axis))
+                .filter(|r| r.is_finite()),
+        };
+        self.store_latest(sample, self.reference.as_ref(), reference, |s| &s.reference);
+    }
+
+    /// Keeps a decoded latest-value input (the rate, the reference) of the stream the key
+    /// names; one that did not decode to a finite value is counted `rejected`, and the last
+    /// good one stays.
+    fn store_latest(
+        &self,
+        sample: &Sample,
+        pattern: Option<&StreamPattern>,
+        value: Option<f64>,
+        slot: fn(&Stream) -> &AtomicU64,
+    ) {
+        let Some(id) = pattern.and_then(|p| p.stream(sample.key_expr().as_str())) else {
+            return;
+        };
+        let s = self.stream(id);
+        match value {
+            Some(v) => slot(&s).store(v.to_bits(), Ordering::Release),
             None => inc(&s.counters.rejected),
         }
     }
@@ -454,7 +490,10 @@ impl Shared {
             Ok(Out { publisher, gid, seq: 0 })
         };
         let k = &self.keys;
-        for pattern in [Some(&self.measured), self.rate.as_ref()].into_iter().flatten() {
+        for pattern in [Some(&self.measured), self.rate.as_ref(), self.reference.as_ref()]
+            .into_iter()
+            .flatten()
+        {
             declare(pattern.key_for(&s.id))?;
         }
         let (corrected, record) = (
@@ -480,8 +519,8 @@ impl Shared {
     }
 
     /// The graph tokens of one stream, with new entity ids: a subscription to the measured
-    /// topic (keep last `queue_depth`, the stream's queue) and to the rate's (keep last 1:
-    /// only the latest rate is kept), publishers of the corrected topic (keep last 10,
+    /// topic (keep last `queue_depth`, the stream's queue) and to the rate's and the
+    /// reference's (keep last 1: only the latest is kept), publishers of the corrected topic (keep last 10,
     /// rmw's usual depth; nothing is kept, as for any volatile publisher) and of the alarm
     /// and the status (keep all: they block rather than drop, which is what `rmw_zenoh`
     /// does for reliable keep-all publishers). All reliable and volatile. With the tokens,
@@ -515,6 +554,9 @@ impl Shared {
         let mut tokens = vec![token(Sub, topic(&k.measured)?, ros2::POINT_STAMPED, queue)?];
         if let Some(r) = &k.rate {
             tokens.push(token(Sub, topic(r)?, ros2::ODOMETRY, latest)?);
+        }
+        if let Some(r) = &k.reference {
+            tokens.push(token(Sub, topic(r)?, ros2::POINT_STAMPED, latest)?);
         }
         tokens.push(token(Pub, key_for(&k.corrected, id), ros2::POINT_STAMPED, usual)?);
         tokens.push(token(Pub, key_for(&k.alarm, id), ros2::BOOL, History::KeepAll)?);
@@ -579,6 +621,9 @@ impl Shared {
                 }
             }
         };
+        // With a reference key, the filter starts at the stream's first reference: what
+        // comes before is passed on as it is.
+        let referenced = self.reference.is_none() || input.reference.is_finite();
         if gap > 0 {
             c.missed.fetch_add(gap, Ordering::Relaxed);
             if gap as f64 * ts > self.cfg.max_gap {
@@ -586,7 +631,7 @@ impl Shared {
                     st.filter = f;
                     inc(&c.restarts);
                 }
-            } else {
+            } else if referenced {
                 for _ in 0..gap {
                     st.filter.step(f64::NAN, input.aux);
                 }
@@ -595,7 +640,17 @@ impl Shared {
         st.count += 1 + gap;
         st.next_seq = r.seq.map(|s| s + 1);
         st.last_arrival = input.arrived;
-        let o: Output = st.filter.step(r.value, input.aux);
+        let o: Output = match self.reference {
+            None => st.filter.step(r.value, input.aux),
+            Some(_) if referenced => st.filter.step_relative(r.value, input.reference, input.aux),
+            Some(_) => {
+                inc(&c.unreferenced);
+                if !r.value.is_finite() {
+                    return;
+                }
+                Output::warming_up(r.value)
+            }
+        };
         self.note_rate_check(st);
         let seq = r.seq.unwrap_or(st.count - 1);
         let ros = self.cfg.format == Format::Ros2;
@@ -758,6 +813,7 @@ impl Bridge {
         let shared = Arc::new(Shared {
             measured: StreamPattern::new(&keys.measured)?,
             rate: keys.rate.as_deref().map(StreamPattern::new).transpose()?,
+            reference: keys.reference.as_deref().map(StreamPattern::new).transpose()?,
             alive: keys.alive.as_deref().map(StreamPattern::new).transpose()?,
             keys,
             cfg,
@@ -812,6 +868,16 @@ impl Bridge {
                     .callback(move |s| sh.on_rate(&s))
                     .wait()
                     .map_err(|e| format!("keys.rate: {e}"))?,
+            );
+        }
+        if let Some(k) = shared.keys.reference.clone() {
+            let sh = shared.clone();
+            subscribers.push(
+                session
+                    .declare_subscriber(k)
+                    .callback(move |s| sh.on_reference(&s))
+                    .wait()
+                    .map_err(|e| format!("keys.reference: {e}"))?,
             );
         }
         let alive = match shared.keys.alive.clone() {

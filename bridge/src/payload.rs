@@ -3,7 +3,7 @@
 //!
 //! | key | payload |
 //! |---|---|
-//! | measured, rate | `f64`, or `(u64 sequence, f64 time [s], f64 value)` |
+//! | measured, rate, reference | `f64`, or `(u64 sequence, f64 time [s], f64 value)` |
 //! | corrected | the same form as the measurement it answers, value = `y_corrected` |
 //! | record | `(u64 sequence, f64 time, f64 y_measured, f64 y_corrected, f64 attack_estimate, bool alarm, i32 status, f64 residual_score)` |
 //! | alarm | `bool` |

@@ -47,6 +47,7 @@ fn a_bad_configuration_is_refused_with_a_message() {
             "needs the learned models",
         ),
         ("{ keys: { measured: \"robot/x\" } }", "keys.measured"),
+        ("{ keys: { reference: \"robot/own\" } }", "keys.reference"),
         ("{ queue_depth: 0 }", "queue_depth"),
         ("{ unknown: 1 }", "unknown"),
         ("{ not json5", "bad.json5"),

@@ -34,8 +34,8 @@
 
 use std::sync::Arc;
 
-use fdi_models::filter::{Filter, FilterConfig, ForecasterKind, Models, Output};
-use fdi_pipeline::estimator::{DegradedPolicy, Evaluation, LevelShift, MitigatorState, Mode};
+use fdi_models::filter::{Filter, FilterConfig, ForecasterKind, Models, Output, Reference};
+use fdi_pipeline::estimator::{DegradedPolicy, LevelShift, MitigatorState, Mode};
 use fmi_export::{
     DefaultExperiment, EnumerationType, Experiment, FmuModel, InstantiateContext, Log, ModelError, ModelInfo, Variable,
     MIN_SAMPLE_PERIOD,
@@ -102,9 +102,9 @@ pub struct FdiMitigation {
     aux: f64,
     /// `y_reference` as set.
     reference: f64,
-    /// The last finite `y_reference` committed (0 before any): what a non-finite one stands
-    /// for.
-    held_reference: f64,
+    /// The last finite `y_reference` committed: what a non-finite one stands for (0 before
+    /// any).
+    held_reference: Reference,
     t0: f64,
     time: f64,
     /// Samples committed; the next sample instant is `t0 + k·Ts`.
@@ -139,7 +139,7 @@ impl FdiMitigation {
             y: 0.0,
             aux: 0.0,
             reference: 0.0,
-            held_reference: 0.0,
+            held_reference: Reference::default(),
             t0: 0.0,
             time: 0.0,
             k: 0,
@@ -156,25 +156,7 @@ impl FdiMitigation {
     /// The reference the sample is taken relative to: `y_reference`, or the last finite one
     /// where it is not finite.
     fn reference(&self) -> f64 {
-        if self.reference.is_finite() {
-            self.reference
-        } else {
-            self.held_reference
-        }
-    }
-
-    /// What the pipeline makes of the sample `y − reference`, back in the measurement's own
-    /// terms: `y` itself where the pipeline passed the sample (exactly, not `(y − r) + r`),
-    /// its output plus the reference otherwise (the attack estimate is the same difference
-    /// either way).
-    fn output(e: &Evaluation, y: f64, reference: f64) -> Output {
-        let mut o = Output::from(e);
-        if e.output != y - reference {
-            o.y_corrected += reference;
-        } else if y.is_finite() {
-            o.y_corrected = y;
-        }
-        o
+        self.held_reference.resolve(self.reference).unwrap_or(0.0)
     }
 
     /// Re-evaluates the outputs after an input changed or time moved.
@@ -182,7 +164,7 @@ impl FdiMitigation {
         if self.at_sample_instant() {
             let r = self.reference();
             if let Some(f) = self.filter.as_mut() {
-                self.current = Self::output(&f.evaluate(self.y - r, self.aux), self.y, r);
+                self.current = Output::relative(&f.evaluate(self.y - r, self.aux), self.y, r);
             }
         }
     }
@@ -553,7 +535,7 @@ impl FmuModel for FdiMitigation {
             let e = f.evaluate(self.y - r, self.aux);
             let miscalibrated = f.rate_miscalibrated();
             f.commit(&e, self.y - r, self.aux);
-            self.held_reference = r;
+            self.held_reference.hold(r);
             if f.rate_miscalibrated() && !miscalibrated {
                 let at = self.t0 + self.k as f64 * ts;
                 log.warning(format_args!(
@@ -561,7 +543,7 @@ impl FmuModel for FdiMitigation {
                     f.rate_gain()
                 ));
             }
-            self.current = Self::output(&e, self.y, r);
+            self.current = Output::relative(&e, self.y, r);
             if e.alarm != self.last_alarm {
                 let at = self.t0 + self.k as f64 * ts;
                 if e.alarm {
@@ -592,7 +574,7 @@ impl FmuModel for FdiMitigation {
             k: self.k,
             current: self.current,
             last_alarm: self.last_alarm,
-            held_reference: self.held_reference,
+            held_reference: self.held_reference.held().unwrap_or(0.0),
             mitigator: f.export_state(),
         })
     }
@@ -624,7 +606,7 @@ impl FmuModel for FdiMitigation {
         self.k = d.k;
         self.current = d.current;
         self.last_alarm = d.last_alarm;
-        self.held_reference = d.held_reference;
+        self.held_reference = Reference::holding(d.held_reference);
         Ok(())
     }
 }
@@ -751,7 +733,7 @@ mod tests {
         // Held at 0 instead, the difference jumps by the receiver's whole position.
         let mut zero = initialised();
         zero.restore(m.dynamic().expect("initialised")).expect("the state fits");
-        zero.held_reference = 0.0;
+        zero.held_reference = Reference::holding(0.0);
         zero.set_real(vr::Y_REFERENCE, f64::NAN).expect("a lost reference");
         zero.set_real(vr::Y_MEASURED, neighbour(50).0).expect("a measurement");
         assert!(zero.get_real(vr::RESIDUAL_SCORE).abs() > 10.0 * m.get_real(vr::RESIDUAL_SCORE).abs());

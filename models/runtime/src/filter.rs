@@ -316,6 +316,71 @@ impl Output {
     pub fn status_is_known(&self) -> bool {
         (Status::Trusted as i32..=Status::WarmingUp as i32).contains(&self.status)
     }
+
+    /// What an evaluation of the sample `y − r` gives back in the measurement's own terms
+    /// (README, "Relative links"): `y` itself where the filter passed the sample (exactly,
+    /// not `(y − r) + r`), its output plus `r` otherwise. The attack estimate is the same
+    /// difference either way.
+    pub fn relative(e: &Evaluation, y: f64, r: f64) -> Output {
+        let mut o = Output::from(e);
+        if e.output != y - r {
+            o.y_corrected += r;
+        } else if y.is_finite() {
+            o.y_corrected = y;
+        }
+        o
+    }
+
+    /// A sample passed on as it is, before the filter has what it needs to test it
+    /// (status warming up).
+    pub fn warming_up(y: f64) -> Output {
+        Output {
+            y_corrected: y,
+            attack_estimate: 0.0,
+            alarm: false,
+            score: 0.0,
+            status: Status::WarmingUp as i32,
+        }
+    }
+}
+
+/// The trusted reading a stream is taken relative to (`y_reference`: the receiving robot's
+/// own position where the stream is a neighbour's; README, "Relative links"). A non-finite
+/// reading stands for the last finite one.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Reference {
+    held: Option<f64>,
+}
+
+impl Reference {
+    /// One that holds the finite reading `r`.
+    pub fn holding(r: f64) -> Reference {
+        Reference {
+            held: r.is_finite().then_some(r),
+        }
+    }
+
+    /// The reading a sample is taken against: `r`, or the last one held where `r` is not
+    /// finite; None while none was ever finite.
+    pub fn resolve(&self, r: f64) -> Option<f64> {
+        if r.is_finite() {
+            Some(r)
+        } else {
+            self.held
+        }
+    }
+
+    /// Holds `r` where it is finite.
+    pub fn hold(&mut self, r: f64) {
+        if r.is_finite() {
+            self.held = Some(r);
+        }
+    }
+
+    /// The last finite reading held.
+    pub fn held(&self) -> Option<f64> {
+        self.held
+    }
 }
 
 /// The online pipeline of one measured stream.
@@ -375,6 +440,14 @@ impl Filter {
         Output::from(&e)
     }
 
+    /// Evaluates and commits the sample `y` taken relative to the finite reading `r`: the
+    /// filter runs on `y − r`, and the output is back in `y`'s terms ([`Output::relative`]).
+    pub fn step_relative(&mut self, y: f64, r: f64, aux: f64) -> Output {
+        let e = self.mitigator.evaluate(y - r, aux);
+        self.mitigator.commit(&e, y - r, aux);
+        Output::relative(&e, y, r)
+    }
+
     /// Stage I's classification and the model in use (learned forecasters).
     pub fn choice(&self) -> Option<ForecastChoice> {
         self.mitigator.choice()
@@ -425,6 +498,50 @@ impl Filter {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_reference_stands_for_its_last_finite_reading_and_none_before_any() {
+        let mut r = Reference::default();
+        assert_eq!(r.resolve(f64::NAN), None);
+        r.hold(f64::INFINITY);
+        assert_eq!(r.held(), None);
+        r.hold(2.5);
+        assert_eq!((r.resolve(f64::NAN), r.resolve(-1.0)), (Some(2.5), Some(-1.0)));
+        assert_eq!(Reference::holding(f64::NAN), Reference::default());
+    }
+
+    #[test]
+    fn a_relative_step_is_the_step_on_the_difference_with_the_reference_added_back() {
+        let cfg = FilterConfig::default();
+        let (mut on_difference, mut relative) = (
+            Filter::new(&cfg, Err("none")).unwrap(),
+            Filter::new(&cfg, Err("none")).unwrap(),
+        );
+        let mut corrected = 0;
+        for k in 0..400 {
+            let r = 0.03 * k as f64 + 0.1 * (0.2 * k as f64).sin();
+            let d = 0.8
+                + 0.01 * (1.3 * k as f64).sin()
+                + if (200..280).contains(&k) {
+                    (0.6 * k as f64).sin()
+                } else {
+                    0.0
+                };
+            let y = d + r;
+            let (a, b) = (on_difference.step(y - r, 0.0), relative.step_relative(y, r, 0.0));
+            if a.y_corrected == y - r {
+                assert_eq!(b.y_corrected, y, "k = {k}: a passed sample is the measurement itself");
+            } else {
+                corrected += 1;
+                assert_eq!(b.y_corrected, a.y_corrected + r, "k = {k}");
+            }
+            assert_eq!(
+                (b.alarm, b.status, b.attack_estimate),
+                (a.alarm, a.status, a.attack_estimate)
+            );
+        }
+        assert!(corrected > 20, "the 1 m oscillation is corrected: {corrected} samples");
+    }
 
     #[test]
     fn the_config_reads_the_fmu_parameter_names_and_rejects_unknown_ones() {
