@@ -3,13 +3,14 @@ link carried over zenoh through `fdi-bridge`.
 
 The RobotFormation FMU runs in real time through fmpy (one step per 50 ms of wall-clock
 time); the attacked measurement link is published on `robot/<id>/pose/measured` (with the
-odometry rate on `robot/<id>/odom/rate` where the scenario uses it) after the attack source
-has changed it, as an attacker on the wire would; the bridge's corrected value for that
-sample goes back into the plant. A correction that has not come back within `deadline`
+odometry rate on `robot/<id>/odom/rate` where the scenario uses it, and, on a relative link,
+the receiving robot's own position sensor on `robot/<id>/own/x` as the reference) after the
+attack source has changed it, as an attacker on the wire would; the bridge's corrected value
+for that sample goes back into the plant. A correction that has not come back within `deadline`
 seconds of the put is late: the plant keeps the last corrected value it had, and the
 sample is counted.
 
-Usage: python cosim-tests/field_sim.py [--dist dist] [--scenario 2]
+Usage: python cosim-tests/field_sim.py [--dist dist] [--scenario 2] [--relative]
 """
 
 import argparse
@@ -45,7 +46,7 @@ class BridgeLink:
             self.records[r[0]] = r
             self.cond.notify_all()
 
-    def correct(self, k, t, y_attacked, aux):
+    def correct(self, k, t, y_attacked, aux, reference=None):
         if self.t0 is None:
             self.t0 = time.monotonic()
         wait = self.t0 + k * self.period - time.monotonic()
@@ -54,6 +55,8 @@ class BridgeLink:
         sent = time.monotonic()
         if self.use_rate:
             self.z.put(f"robot/{self.stream}/odom/rate", measurement(k, t, aux))
+        if reference is not None:
+            self.z.put(f"robot/{self.stream}/own/x", measurement(k, t, reference))
         self.z.put(f"robot/{self.stream}/pose/measured", measurement(k, t, y_attacked))
         with self.cond:
             got = self.cond.wait_for(lambda: k in self.records, timeout=self.deadline)
@@ -76,7 +79,7 @@ def through_the_bridge(setup, dist, workdir):
     use_rate = setup.use_aux and (j == i if setup.link else setup.scenario == 1)
     config = {
         "name": "field",
-        "keys": {"rate": "robot/*/odom/rate"},
+        "keys": {"rate": "robot/*/odom/rate", **({"reference": "robot/*/own/x"} if setup.relative else {})},
         "filter": {"sample_period": setup.step, "use_aux_rate": use_rate, **setup.mitigation_parameters},
         "stale_after": 5.0,
     }
@@ -93,12 +96,21 @@ def through_the_bridge(setup, dist, workdir):
         b.stop()
 
 
-def compare(scenario, dist, workdir):
+def setup(scenario, relative=False):
+    """Scenario `scenario` with its chirp, mitigated; relative: Scenario II's link taken
+    relative to robot 2's own sensor, at the difference's `rate_limit` of 4 (README,
+    "Relative links")."""
+    if relative:
+        return Setup(scenario=scenario, relative=True, mitigation_parameters={"rate_limit": 4.0})
+    return Setup(scenario=scenario)
+
+
+def compare(scenario, dist, workdir, relative=False):
     """Scenario `scenario` (chirp, mitigated) through the co-simulation and through the
     bridge: the attacked robot's deviation from the no-attack run in both."""
     clean = run(Setup(scenario=scenario, attack=False, mitigation=False), dist)
-    cosim = run(Setup(scenario=scenario), dist)
-    field, link = through_the_bridge(Setup(scenario=scenario), dist, workdir)
+    cosim = run(setup(scenario, relative), dist)
+    field, link = through_the_bridge(setup(scenario, relative), dist, workdir)
     robot = attacked_robot(scenario)
     return {
         "cosim": float(deviation(cosim, clean, robot).max()),
@@ -117,10 +129,14 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dist", default="dist")
     ap.add_argument("--scenario", type=int, default=2)
+    ap.add_argument("--relative", action="store_true", help="the link relative to the receiver's own sensor (Scenario II)")
     a = ap.parse_args()
+    if a.relative and a.scenario != 2:
+        ap.error("--relative: Scenario II's link is between two robots, Scenario I's is the leader's own")
     with tempfile.TemporaryDirectory() as tmp:
-        c = compare(a.scenario, a.dist, tmp)
-    print(f"Scenario {a.scenario}, chirp, mitigated: the attacked robot's largest deviation from its no-attack path")
+        c = compare(a.scenario, a.dist, tmp, a.relative)
+    wiring = ", relative to robot 2's own sensor" if a.relative else ""
+    print(f"Scenario {a.scenario}{wiring}, chirp, mitigated: the attacked robot's largest deviation from its no-attack path")
     print("| run | deviation [m] | late samples | correction latency p50 / max [ms] | corrections identical to the co-simulation |")
     print("|---|---:|---:|---:|---|")
     print(f"| co-simulation (fmpy, FdiMitigation.fmu) | {c['cosim']:.3f} | | | |")

@@ -336,14 +336,16 @@ def test_the_bridge_reconnects_after_the_router_restarts_and_counts_what_it_miss
         r.wait(timeout=10)
 
 
-def test_scenario_ii_through_the_bridge_in_real_time_matches_the_co_simulation(dist, tmp_path):
+@pytest.mark.parametrize("relative, figure", [(False, 0.374), (True, 0.309)], ids=["paper_wiring", "relative"])
+def test_scenario_ii_through_the_bridge_in_real_time_matches_the_co_simulation(dist, tmp_path, relative, figure):
     """The field simulator: the robots live at 20 Hz, the chirp applied on the wire, the
     bridge's corrections fed back. On loopback every correction comes back within the 40 ms
-    deadline, and then the loop is the co-simulation's, sample for sample."""
+    deadline, and then the loop is the co-simulation's, sample for sample; relative, with
+    robot 2's own sensor on the bridge's reference key, as the FMU with `y_reference`."""
     from field_sim import compare
 
-    c = compare(2, dist, str(tmp_path))
+    c = compare(2, dist, str(tmp_path), relative)
     assert c["late"] == 0, f"{c['late']} corrections missed the 40 ms deadline (max latency {c['latency_ms_max']:.1f} ms)"
     assert c["same_corrections"]
     assert c["field"] == c["cosim"]
-    assert c["cosim"] == pytest.approx(0.374, abs=0.001)  # the demo's Scenario II figure
+    assert c["cosim"] == pytest.approx(figure, abs=0.001)  # the demo's Scenario II figures

@@ -10,3 +10,5 @@ cargo xtask package
 # Scenario II again, the attacked link through the zenoh field bridge in real time.
 cargo build --release -p fdi-bridge
 .venv/bin/python cosim-tests/field_sim.py --dist dist
+# And relative to robot 2's own sensor, on the bridge's reference key.
+.venv/bin/python cosim-tests/field_sim.py --dist dist --relative

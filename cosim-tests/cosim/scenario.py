@@ -59,9 +59,10 @@ class Setup:
 
 def run(setup: Setup, dist: str, link_filter=None) -> Run:
     """`link_filter`, when given, replaces the FdiMitigation FMU in the attacked link: an
-    object whose `correct(k, t, y_attacked, aux_rate)` returns `y_corrected`,
+    object whose `correct(k, t, y_attacked, aux_rate, y_reference)` returns `y_corrected`,
     `attack_estimate`, `alarm`, `residual_score` and `status` of sample k (the field
-    simulator passes the link through the zenoh bridge this way)."""
+    simulator passes the link through the zenoh bridge this way); `y_reference` is None
+    unless the link is relative."""
     plant = Fmu(
         os.path.join(dist, "RobotFormation.fmu"),
         "robots",
@@ -106,7 +107,7 @@ def run(setup: Setup, dist: str, link_filter=None) -> Run:
                 aux -= out[i - 1][5 if axis == "x" else 6]
             inputs["aux_rate"] = aux
             if link_filter is not None and setup.mitigation:
-                y_cor, a_hat, alarm, score, status = link_filter.correct(k, t, y_att, aux)
+                y_cor, a_hat, alarm, score, status = link_filter.correct(k, t, y_att, aux, inputs.get("y_reference"))
             elif mitigation is not None:
                 mitigation.set(inputs)
                 y_cor, a_hat, alarm = mitigation.get("y_corrected"), mitigation.get("attack_estimate"), mitigation.get("alarm")
