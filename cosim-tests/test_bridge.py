@@ -146,6 +146,8 @@ def test_a_stream_relative_to_a_reference_gives_the_fmus_relative_outputs_bit_fo
         for k in range(N):
             if k >= unreferenced:
                 z.put("robot/r3/own/x", measurement(k, t[k], own[k]))
+                if k % 97 == 0:
+                    z.put("robot/r3/own/x", GARBAGE[(k // 97) % len(GARBAGE)])  # rejected, own[k] stays
             z.put("robot/r3/pose/measured", measurement(k, t[k], y[k]))
         got = {r[1][0]: r[1] for r in records.wait_for(N)}
         assert sorted(got) == list(range(N))
@@ -159,7 +161,8 @@ def test_a_stream_relative_to_a_reference_gives_the_fmus_relative_outputs_bit_fo
         assert not mismatches, f"{len(mismatches)} samples differ, first {mismatches[:3]}"
         s = b.stats(z)["per_stream"]["r3"]
         assert s["unreferenced"] == unreferenced, s
-        assert s["rejected"] == 2, s  # the NaN measurement and the NaN reference
+        garbage = len(range(97, N, 97))
+        assert s["rejected"] == 2 + garbage, s  # the NaN measurement, the NaN reference, the garbage
         assert s["published"] == N, s
     finally:
         z.close()
