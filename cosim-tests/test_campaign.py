@@ -28,6 +28,9 @@ CASES = {
 RELATIVE_CASES = {
     133: "straight / follower -> follower / chirp A4 0.2-2Hz / at maneuver / seed 1",
     88: "straight / leader -> follower / chirp A4 0.2-2Hz / t=3s / seed 1",
+    # A noise attack that goes wideband: `pass_wideband` passes it (0.137 m, where the
+    # clamp did harm, 0.168 m against 0.137 m unmitigated).
+    171: "straight / follower -> follower / noise 0.5 / at maneuver / seed 1",
 }
 
 
@@ -42,9 +45,11 @@ def harness_trace(n, tmp_path, *flags):
 def test_harness_and_fmpy_give_the_same_samples(dist, tmp_path, n, relative):
     h = harness_trace(n, tmp_path, *(["--relative-links"] if relative else []))
     assert h["case"] == (RELATIVE_CASES if relative else CASES)[n]
-    # The relative wiring gives FdiMitigation a reference and twice the rate limit.
+    # The relative wiring gives FdiMitigation a reference, twice the rate limit and
+    # pass_wideband.
     assert ("y_reference" in h) == relative
     assert ("rate_limit" in h["mitigation"]) == relative
+    assert h["mitigation"].get("pass_wideband", False) == relative
     frm, to, axis = h["link"]
     r = run(
         Setup(

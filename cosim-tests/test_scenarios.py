@@ -32,8 +32,8 @@ REFERENCE = {
     (2, "mitigated, relative to robot 2"): 0.309,
 }
 # Scenario II's link relative to the receiving robot: robot 2's own sensor as y_reference,
-# the rate limit of a difference of two robots (README, "Relative links").
-RELATIVE = {"rate_limit": 4.0}
+# the rate limit of a difference of two robots and pass_wideband (README, "Relative links").
+RELATIVE = {"rate_limit": 4.0, "pass_wideband": True}
 
 
 @pytest.fixture(scope="module")

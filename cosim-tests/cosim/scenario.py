@@ -53,7 +53,8 @@ class Setup:
     link: tuple = None
     # A link between two robots relative to the receiver: its own position sensor (same
     # axis) is FdiMitigation's `y_reference`, its odometry is taken off `aux_rate` (README,
-    # "Relative links"; set `rate_limit` to the difference's, 4, in mitigation_parameters).
+    # "Relative links"; set `rate_limit` to the difference's, 4, and `pass_wideband` in
+    # mitigation_parameters).
     relative: bool = False
 
 

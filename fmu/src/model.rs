@@ -74,6 +74,7 @@ pub mod vr {
     pub const GAIN_BAND: u32 = 29;
     pub const FOLLOW_AT_PLANT_PACE: u32 = 38;
     pub const PACE_FLOOR: u32 = 39;
+    pub const PASS_WIDEBAND: u32 = 41;
     pub const Y_MEASURED: u32 = 20;
     pub const AUX_RATE: u32 = 21;
     pub const Y_REFERENCE: u32 = 40;
@@ -276,6 +277,7 @@ impl FmuModel for FdiMitigation {
             Variable::real_parameter("accel_limit", vr::ACCEL_LIMIT, d.accel_limit, "", "Signal only: the acceleration (per second squared) the plausibility envelope allows the measured quantity beyond its motion before an alarm; in alarm the output is kept no farther from any value in the envelope than the measurement is (a measurement inside it passes, an attack larger than it is removed). 0 = no envelope (the output is the free run)").real_range(Some(0.0), None),
             Variable::boolean_parameter("follow_at_plant_pace", vr::FOLLOW_AT_PLANT_PACE, d.follow_at_plant_pace, "Signal only, with the envelope: in alarm the envelope judges the measurement as followed no faster than the plant can move (between standing and the free run's speed, widened by accel_limit times the time since the alarm and by the noise of one increment or, where larger, pace_floor), so that the output moves no faster than the plant could and an attack's fast swings reach it only at that pace; a measurement beyond the envelope by more than its width is judged as measured, and the pace starts again from the output; false = the measurement itself, the rule before this release, with max_mitigation 2 s (README, \"Followed at the plant's pace\")"),
             Variable::real_parameter("pace_floor", vr::PACE_FLOOR, d.pace_floor, "", "Signal only, followed at the plant's pace: the least rate (per second) at which the output may move towards the measurement in alarm, whatever the envelope's speeds and the noise of one increment allow. Default 3, 1.5 times rate_limit's 2 m/s: a measurement sweeping at the plant's top speed with noise on top is followed without a lag that builds up; rate_limit's 2 is the floor before this release (README, \"The pace's floor\"). 0 = no floor").real_range(Some(0.0), None),
+            Variable::boolean_parameter("pass_wideband", vr::PASS_WIDEBAND, d.pass_wideband, "Signal only, followed at the plant's pace: an alarm found wideband (noise-like: the measurement changes side of the free run at 40 % or more of its samples, or half or more of its increments are beyond the plant's step and turn sign) passes the measurement instead of clamping it symmetrically about the free run; the plant low-passes zero-mean noise. Set it true with y_reference connected, with rate_limit 4 (README, \"Relative links\"); false = the clamp"),
             Variable::integer_parameter("trend_window", vr::TREND_WINDOW, d.trend_window as i32, "Signal only: trusted samples whose straight-line slope a free run extrapolates").integer_range(Some(2), Some(100_000)),
             Variable::integer_parameter("level_shift", vr::LEVEL_SHIFT, 0, "Signal only, a jump after which the measurement moves as before: 0 = accept it once the two samples after the jump move as the plant can (the jump's sample and the next pass meanwhile: the end of an undetected ramp is taken at once, so nothing is made worse than without mitigation; a bias passes), 1 = remove it until the measurement returns (biases removed; the end of an undetected ramp is held off too, which makes that run worse)").integer_range(Some(0), Some(1)),
             Variable::integer_parameter("warmup", vr::WARMUP, d.warmup as i32, "Samples before the detector may act").integer_range(Some(0), Some(100_000)),
@@ -499,6 +501,7 @@ impl FmuModel for FdiMitigation {
         match r {
             vr::USE_AUX_RATE => self.cfg.use_aux_rate,
             vr::FOLLOW_AT_PLANT_PACE => self.cfg.follow_at_plant_pace,
+            vr::PASS_WIDEBAND => self.cfg.pass_wideband,
             _ => self.current.alarm,
         }
     }
@@ -506,6 +509,7 @@ impl FmuModel for FdiMitigation {
     fn set_boolean(&mut self, r: u32, x: bool) -> Result<(), ModelError> {
         match r {
             vr::FOLLOW_AT_PLANT_PACE => self.cfg.follow_at_plant_pace = x,
+            vr::PASS_WIDEBAND => self.cfg.pass_wideband = x,
             _ => self.cfg.use_aux_rate = x,
         }
         Ok(())

@@ -36,8 +36,9 @@ fn replay(args: &[String]) -> Result<(), String> {
         let default = match name.as_str() {
             "sample_period" => value.as_f64() == Some(0.05),
             "use_aux_rate" => value.is_boolean(),
-            // A relative link's rate limit (`--relative-links`).
+            // A relative link's settings (`--relative-links`).
             "rate_limit" => value.as_f64().is_some_and(|r| r.is_finite() && r >= 0.0),
+            "pass_wideband" => value.is_boolean(),
             _ => false,
         };
         if !default {
@@ -70,6 +71,10 @@ fn replay(args: &[String]) -> Result<(), String> {
             .get("rate_limit")
             .and_then(|v| v.as_f64())
             .unwrap_or(defaults.rate_limit),
+        pass_wideband: mitigation
+            .get("pass_wideband")
+            .and_then(|v| v.as_bool())
+            .unwrap_or(defaults.pass_wideband),
         ..defaults
     };
     let ts = cfg.ar.rate_gain;

@@ -187,19 +187,23 @@ fn noise_line(options: &Options) -> String {
         format!("Position sensors' noise: {m} m (`--noise-std`), the twins' included.\n\n")
     });
     if options.relative_links {
-        // A `--set rate_limit=` comes after the relative links' own and is the one in force.
-        let rate_limit = options
-            .mitigation
-            .iter()
-            .rev()
-            .find_map(|&(name, value)| match (name, value) {
-                ("rate_limit", Value::Real(r)) => Some(r),
-                ("rate_limit", Value::Int(r)) => Some(f64::from(r)),
-                _ => None,
-            })
-            .unwrap_or(fdi_campaign::RELATIVE_RATE_LIMIT);
+        // A `--set` comes after the relative links' own settings and is the one in force.
+        let set = |wanted: &str| {
+            options
+                .mitigation
+                .iter()
+                .rev()
+                .find(|&&(name, _)| name == wanted)
+                .map(|&(_, v)| v)
+        };
+        let rate_limit = match set("rate_limit") {
+            Some(Value::Real(r)) => r,
+            Some(Value::Int(r)) => f64::from(r),
+            _ => fdi_campaign::RELATIVE_RATE_LIMIT,
+        };
+        let pass_wideband = !matches!(set("pass_wideband"), Some(Value::Bool(false)));
         s += &format!(
-            "Links between two robots relative to the receiving robot (`--relative-links`): its own position sensor is `y_reference`, `rate_limit` {rate_limit} there.\n\n"
+            "Links between two robots relative to the receiving robot (`--relative-links`): its own position sensor is `y_reference`, `rate_limit` {rate_limit} and `pass_wideband` {pass_wideband} there.\n\n"
         );
     }
     s

@@ -70,8 +70,9 @@ pub struct Options {
     /// ([`cosim::run_oracle`]).
     pub oracle: Option<Oracle>,
     /// The links between two robots wired relative to the receiver (see
-    /// [`cosim::Setup::relative`]), at [`RELATIVE_RATE_LIMIT`] (README, "Relative links");
-    /// the leader's own sensor links stay on the measurement itself.
+    /// [`cosim::Setup::relative`]), at [`RELATIVE_RATE_LIMIT`] and with `pass_wideband`
+    /// (README, "Relative links"); the leader's own sensor links stay on the measurement
+    /// itself.
     pub relative_links: bool,
 }
 
@@ -109,12 +110,13 @@ impl Options {
         self.relative_links && link.link.from != link.link.to
     }
 
-    /// FdiMitigation's parameters on `link`: its defaults, the relative wiring's rate limit
+    /// FdiMitigation's parameters on `link`: its defaults, the relative wiring's settings
     /// where it applies, then the settings (which a setting can override).
     pub fn mitigation_on(&self, link: &LinkCase) -> Vec<(&'static str, Value)> {
         let mut p = mitigation_parameters(link);
         if self.relative(link) {
             p.push(("rate_limit", Value::Real(RELATIVE_RATE_LIMIT)));
+            p.push(("pass_wideband", Value::Bool(true)));
         }
         p.extend(self.mitigation.iter().copied());
         p

@@ -138,6 +138,9 @@ pub struct FilterConfig {
     pub follow_at_plant_pace: bool,
     /// Per second ([`MitigatorConfig::pace_floor`]).
     pub pace_floor: f64,
+    /// Signal only: a wideband alarm passes the measurement
+    /// ([`MitigatorConfig::pass_wideband`]).
+    pub pass_wideband: bool,
     pub trend_window: usize,
     pub level_shift: LevelShift,
     pub warmup: usize,
@@ -179,6 +182,7 @@ impl Default for FilterConfig {
             accel_limit: d.accel_limit,
             follow_at_plant_pace: d.follow_at_plant_pace,
             pace_floor: d.pace_floor,
+            pass_wideband: d.pass_wideband,
             trend_window: d.trend_window,
             level_shift: d.level_shift,
             warmup: d.warmup,
@@ -241,6 +245,7 @@ impl FilterConfig {
             accel_limit: self.accel_limit,
             follow_at_plant_pace: self.follow_at_plant_pace,
             pace_floor: self.pace_floor,
+            pass_wideband: self.pass_wideband,
             reckon_horizon: self.samples_of(self.reckon_horizon),
             rate_tolerance: self.rate_tolerance,
             reckon_test_horizon: self.samples_of(self.reckon_test_horizon),

@@ -123,6 +123,15 @@ pub struct MitigatorConfig {
     /// over the campaign's four sets it does harm in 18 runs where the top speed itself
     /// (2, the floor before) does in 28 (README, "The pace's floor"). 0 = no floor.
     pub pace_floor: f64,
+    /// Signal only, with the envelope: an alarm found wideband (noise-like: the tests of
+    /// [`GateState::note_side`] and [`GateState::note_increment`]) passes the measurement,
+    /// instead of clamping it symmetrically about the free run. The plant low-passes
+    /// zero-mean noise, and the clamp takes samples off unevenly where the free run is off
+    /// the truth. Off by default; on for a link relative to the receiver (`y_reference`),
+    /// whose free run a level shift taken from the noise's first swings and the
+    /// difference's wider `rate_limit` set off more often: there it does harm in 1 run of
+    /// the campaign's four sets instead of 5 on those links (README, "Relative links").
+    pub pass_wideband: bool,
     /// With the rate: the time constant, in samples, of the long-horizon dead reckoning,
     /// the rate integrated and pulled towards trusted measurements by 1/horizon of the
     /// residual per sample (by 1/n for the n-th sample of the warm-up: a plain mean).
@@ -218,6 +227,7 @@ impl Default for MitigatorConfig {
             accel_limit: 0.5,
             follow_at_plant_pace: true,
             pace_floor: 3.0,
+            pass_wideband: false,
             reckon_horizon: 400,
             rate_tolerance: super::rate_check::TOLERANCE,
             reckon_test_horizon: 60,
@@ -889,7 +899,9 @@ impl Mitigator {
                 m = y;
             }
         }
-        let output = if wideband {
+        let output = if wideband && paced && self.cfg.pass_wideband {
+            y
+        } else if wideband {
             // Symmetric about the free run, so that the noise's large samples are taken off
             // on both sides alike: the envelope itself reaches farther back (to "standing")
             // than ahead, and clamping into it left the noise a bias towards the anchor.
@@ -1955,11 +1967,18 @@ mod tests {
         follow_at_plant_pace: bool,
         attack: impl Fn(usize) -> f64,
     ) -> Vec<(f64, f64, f64, (f64, f64), GateState)> {
-        let cfg = MitigatorConfig {
-            max_alarm: 0,
-            follow_at_plant_pace,
-            ..MitigatorConfig::default()
-        };
+        in_alarm_on(
+            MitigatorConfig {
+                max_alarm: 0,
+                follow_at_plant_pace,
+                ..MitigatorConfig::default()
+            },
+            attack,
+        )
+    }
+
+    /// [`in_alarm`] on the settings `cfg`.
+    fn in_alarm_on(cfg: MitigatorConfig, attack: impl Fn(usize) -> f64) -> Vec<(f64, f64, f64, (f64, f64), GateState)> {
         let mut m = Mitigator::new(cfg).unwrap();
         let mut seen = Vec::new();
         for k in 0..200 {
@@ -2066,6 +2085,41 @@ mod tests {
         assert!(
             (mean - ONE_SIDED_NOISE_MEAN_ERROR).abs() <= 0.05 * ONE_SIDED_NOISE_MEAN_ERROR,
             "mean output error {mean}"
+        );
+    }
+
+    #[test]
+    fn with_pass_wideband_noise_passes_once_found_wideband_and_is_judged_as_before_until_then() {
+        // The one-sided noise above: clamped about the free run once its increments find it
+        // wideband, or passed with `pass_wideband`; before that, and in what the history
+        // keeps, the two are the same.
+        let noise = |k: usize| 0.6 + if k % 2 == 0 { 0.5 } else { -0.5 };
+        let clamp = in_alarm_with(true, noise);
+        let pass = in_alarm_on(
+            MitigatorConfig {
+                max_alarm: 0,
+                pass_wideband: true,
+                ..MitigatorConfig::default()
+            },
+            noise,
+        );
+        assert_eq!(pass.len(), clamp.len());
+        for (i, (p, c)) in pass.iter().zip(&clamp).enumerate() {
+            assert_eq!(
+                (p.0, p.1, p.3, p.4),
+                (c.0, c.1, c.3, c.4),
+                "sample {i}: the same judgement"
+            );
+            if p.4.wideband_held {
+                assert_eq!(p.2, p.0, "sample {i}: the measurement passes");
+            } else {
+                assert_eq!(p.2, c.2, "sample {i}: before the test decides, as with the clamp");
+            }
+        }
+        assert!(pass.iter().filter(|p| p.4.wideband_held).count() > 80);
+        assert!(
+            clamp.iter().any(|c| c.4.wideband_held && c.2 != c.0),
+            "the clamp takes samples off"
         );
     }
 
