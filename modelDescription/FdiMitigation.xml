@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table in Rust by `cargo xtask model-description`; do not edit. -->
-<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{0d3617de-6b69-941d-1ca5-764e75d1b3a8}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{3402eafa-9d80-4d4c-32bf-3f9f243462d1}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FdiMitigation" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1"></Unit>
@@ -148,7 +148,7 @@
       <Real start="0"/>
     </ScalarVariable>
     <!-- 34 -->
-    <ScalarVariable name="y_reference" valueReference="40" description="A trusted reading that moves with y_measured, e.g. the receiving robot's own position sensor (same axis) where y_measured is a neighbour's position: the mitigation works on y_measured - y_reference, and y_corrected adds it back. 0 (unconnected) = on y_measured itself. Connected, rate_limit bounds the difference's rate (two robots of 2 m/s each: 4) and aux_rate is the difference's rate. A non-finite value stands for the last finite one (README, &quot;Relative links&quot;)" causality="input" variability="discrete">
+    <ScalarVariable name="y_reference" valueReference="40" description="A trusted reading that moves with y_measured, e.g. the receiving robot's own position sensor (same axis) where y_measured is a neighbour's position: the mitigation works on y_measured - y_reference, and y_corrected adds it back. 0 (unconnected) = on y_measured itself. Connected, rate_limit bounds the difference's rate (two robots of 2 m/s each: 4; set pass_wideband true too) and aux_rate is the difference's rate. A non-finite value stands for the last finite one (README, &quot;Relative links&quot;)" causality="input" variability="discrete">
       <Real start="0"/>
     </ScalarVariable>
     <!-- 35 -->

@@ -128,9 +128,9 @@ pub struct MitigatorConfig {
     /// instead of clamping it symmetrically about the free run. The plant low-passes
     /// zero-mean noise, and the clamp takes samples off unevenly where the free run is off
     /// the truth. Off by default; on for a link relative to the receiver (`y_reference`),
-    /// whose free run a level shift taken from the noise's first swings and the
-    /// difference's wider `rate_limit` set off more often: there it does harm in 1 run of
-    /// the campaign's four sets instead of 5 on those links (README, "Relative links").
+    /// where a level shift taken from the noise's first swings (the difference's wider
+    /// `rate_limit` lets them pass as plant-like) can set the free run off: there it does
+    /// harm in 1 run of the campaign's four sets instead of 6 (README, "Relative links").
     pub pass_wideband: bool,
     /// With the rate: the time constant, in samples, of the long-horizon dead reckoning,
     /// the rate integrated and pulled towards trusted measurements by 1/horizon of the
