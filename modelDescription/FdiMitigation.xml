@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table in Rust by `cargo xtask model-description`; do not edit. -->
-<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{3402eafa-9d80-4d4c-32bf-3f9f243462d1}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{332d83b0-4d50-5c89-7ab0-83e4f9a9ab14}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FdiMitigation" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1"></Unit>
@@ -120,7 +120,7 @@
       <Real start="3" min="0"/>
     </ScalarVariable>
     <!-- 27 -->
-    <ScalarVariable name="pass_wideband" valueReference="41" description="Signal only, followed at the plant's pace: an alarm found wideband (noise-like: the measurement changes side of the free run at 40 % or more of its samples, or half or more of its increments are beyond the plant's step and turn sign) passes the measurement instead of clamping it symmetrically about the free run; the plant low-passes zero-mean noise. Set it true with y_reference connected, with rate_limit 4 (README, &quot;Relative links&quot;); false = the clamp" causality="parameter" variability="fixed">
+    <ScalarVariable name="pass_wideband" valueReference="41" description="Signal only, followed at the plant's pace: an alarm found wideband (noise-like: the measurement changes side of the free run at 40 % or more of its samples, or half or more of its increments are beyond the plant's step and turn sign) passes the measurement instead of clamping it symmetrically about the free run; the plant low-passes zero-mean noise. An alarm raised within 10 samples (0.5 s at 20 Hz) of an accepted level shift is taken as wideband from its first sample. Set it true with y_reference connected, with rate_limit 4 (README, &quot;Relative links&quot;); false = the clamp" causality="parameter" variability="fixed">
       <Boolean start="false"/>
     </ScalarVariable>
     <!-- 28 -->

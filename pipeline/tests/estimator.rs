@@ -279,6 +279,44 @@ fn accepting_level_shifts_lets_a_bias_pass_after_two_samples() {
     }
 }
 
+/// With `pass_wideband`, an alarm raised within 0.5 s of an accepted level shift (here a
+/// swinging attack 5 samples after a 0.3 m bias was taken as one) passes the measurement
+/// from its first sample: the shift was the flank of noise, and the free run would start
+/// from it. Without `pass_wideband` the same alarm is mitigated, and so is one raised
+/// 22 samples after the shift, with it or without.
+#[test]
+fn with_pass_wideband_an_alarm_right_after_a_level_shift_passes() {
+    let run = |pass_wideband: bool, at: usize| {
+        let mut m = Mitigator::new(MitigatorConfig {
+            pass_wideband,
+            ..MitigatorConfig::default()
+        })
+        .unwrap();
+        let mut noise = Noise(SplitMix64(7));
+        (0..150)
+            .map(|k| {
+                let attack = match k {
+                    ..=99 => 0.0,
+                    k if k < at => 0.3,
+                    k => 0.3 + if k % 2 == 0 { 0.5 } else { -0.5 },
+                };
+                let y = motion(k as f64 * TS) + 0.02 * noise.gaussian() + attack;
+                let e = m.step(y, 0.0);
+                (y, e.output, e.alarm)
+            })
+            .collect::<Vec<_>>()
+    };
+    for (at, passes) in [(105, true), (124, false)] {
+        let with = run(true, at);
+        let without = run(false, at);
+        assert!(with[100].2 && with[101].2 && !with[102].2, "the bias is a level shift");
+        assert!(with[at].2 && without[at].2, "the swings raise an alarm");
+        let passed = |r: &[(f64, f64, bool)]| (at..at + 6).all(|k| r[k].1 == r[k].0);
+        assert_eq!(passed(&with), passes, "alarm at {at}, with pass_wideband");
+        assert!(!passed(&without), "alarm at {at}, without pass_wideband");
+    }
+}
+
 /// An attack from sample 100 on: the values `first`, then `then(t)`.
 fn from_sample_100(first: &'static [f64], then: impl Fn(f64) -> f64) -> impl Fn(f64) -> f64 {
     move |t| match (t / TS).round() as usize {

@@ -48,6 +48,9 @@ pub const RECKON_TEST_THRESHOLD: f64 = 4.0 / 3.0;
 /// Signal only, the samples of an alarm that pass before a level shift is accepted with
 /// the next: the jump and one sample that moved as the plant can.
 const SHIFT_SAMPLES: usize = 2;
+/// With `pass_wideband`: an alarm raised within this many samples (0.5 s at 20 Hz) of an
+/// accepted level shift is taken as wideband from its first sample.
+const RESHIFT_SAMPLES: usize = 10;
 
 /// Committed samples whose mean is the "standing" motion hypothesis of the gate.
 const STANDING_SAMPLES: usize = 3;
@@ -127,10 +130,14 @@ pub struct MitigatorConfig {
     /// [`GateState::note_side`] and [`GateState::note_increment`]) passes the measurement,
     /// instead of clamping it symmetrically about the free run. The plant low-passes
     /// zero-mean noise, and the clamp takes samples off unevenly where the free run is off
-    /// the truth. Off by default; on for a link relative to the receiver (`y_reference`),
-    /// where a level shift taken from the noise's first swings (the difference's wider
-    /// `rate_limit` lets them pass as plant-like) can set the free run off: there it does
-    /// harm in 1 run of the campaign's four sets instead of 6 (README, "Relative links").
+    /// the truth. An alarm raised within 10 samples of an accepted level shift is
+    /// taken as wideband from its first sample: a level of the plant's, or a bias's, holds,
+    /// and a new jump so soon says the shift was the flank of noise, which the free run
+    /// would start from. Off by default; on for a link relative to the receiver
+    /// (`y_reference`), where a level shift taken from the noise's first swings (the
+    /// difference's wider `rate_limit` lets them pass as plant-like) can set the free run
+    /// off: there the campaign's four sets have no run with harm, where the clamp does harm
+    /// in 6 (README, "Relative links").
     pub pass_wideband: bool,
     /// With the rate: the time constant, in samples, of the long-horizon dead reckoning,
     /// the rate integrated and pulled towards trusted measurements by 1/horizon of the
@@ -1216,6 +1223,12 @@ impl Mitigator {
             // run would start from it, so this alarm is degraded from its first sample.
             gate.slope = self.slope_memory;
             return self.degrade(y, gate);
+        }
+        if self.signal_only() && cfg.pass_wideband && self.shift_age > 0 && self.shift_age <= RESHIFT_SAMPLES {
+            // A jump so soon after an accepted level shift: the shift was the flank of
+            // noise (a plant's new level, or a bias's, holds), and the free run would start
+            // from it.
+            gate.wideband_held = true;
         }
         if self.signal_only() {
             // The envelope's "moving on" hypothesis, whatever forecaster runs free.
