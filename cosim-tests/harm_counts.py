@@ -4,9 +4,11 @@ timing and route; how many outlast the bound (`degraded_samples` > 0); and how m
 end more than 10 m from their no-attack twin, mitigated and unmitigated (a robot driven
 away, not a worse deviation).
 
-    .venv/bin/python cosim-tests/harm_counts.py [--together] DIR [DIR ...]
+    .venv/bin/python cosim-tests/harm_counts.py [--together] [--without-link LINK] DIR [DIR ...]
 
 `--together` counts the folders as one set (e.g. the four sets, or draws 3-14).
+`--without-link LINK` leaves that link's runs out (its name as in `attacked.csv`, e.g.
+"leader sensor (signal only)"; repeatable): the links a deployment wires otherwise.
 
 Needs the standard library only."""
 
@@ -19,9 +21,9 @@ from collections import Counter
 AWAY_M = 10.0
 
 
-def counts(folder):
+def counts(folder, without=()):
     with open(os.path.join(folder, "attacked.csv"), newline="") as f:
-        rows = list(csv.DictReader(f))
+        rows = [r for r in csv.DictReader(f) if r["link"] not in without]
     harm = [r for r in rows if r["no_harm"] == "false"]
     return {
         "runs": len(rows),
@@ -37,9 +39,9 @@ def counts(folder):
     }
 
 
-def together(folders):
+def together(folders, without=()):
     """The counts of several folders as one set."""
-    parts = [counts(f) for f in folders]
+    parts = [counts(f, without) for f in folders]
     c = {key: sum((p[key] for p in parts), Counter()) if isinstance(parts[0][key], Counter) else sum(p[key] for p in parts)
          for key in parts[0]}
     c["worst"] = max(p["worst"] for p in parts)
@@ -51,10 +53,23 @@ def split(counter):
 
 
 def main(args):
-    if args[0] == "--together":
-        sets = [(f"{len(args) - 1} folders together", together(args[1:]))]
+    without, folders, joined = [], [], False
+    rest = iter(args)
+    for a in rest:
+        if a == "--together":
+            joined = True
+        elif a == "--without-link":
+            without.append(next(rest, None) or sys.exit("--without-link needs a link's name"))
+        else:
+            folders.append(a)
+    if not folders:
+        sys.exit(__doc__)
+    if joined:
+        sets = [(f"{len(folders)} folders together", together(folders, without))]
     else:
-        sets = [(folder, counts(folder)) for folder in args]
+        sets = [(folder, counts(folder, without)) for folder in folders]
+    if without:
+        print("without the links " + ", ".join(without))
     for folder, c in sets:
         print(f"{folder}: {c['harm']} of {c['runs']} attacked runs do harm, worst {c['worst']:.3f} m; "
               f"{c['outlast_bound']} of them outlast the bound; more than {AWAY_M:g} m from the twin: "
@@ -65,6 +80,4 @@ def main(args):
 
 
 if __name__ == "__main__":
-    if len([a for a in sys.argv[1:] if a != "--together"]) < 1:
-        sys.exit(__doc__)
     main(sys.argv[1:])

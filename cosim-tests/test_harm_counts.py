@@ -46,3 +46,15 @@ def test_folders_together_add_up_to_their_parts():
         assert sum(c[key].values()) == c["harm"]
         for name in c[key]:
             assert c[key][name] == sum(p[key][name] for p in parts)
+
+
+def test_without_a_link_its_runs_and_harm_are_left_out():
+    folder = os.path.join(REFERENCE, "drawn")
+    whole = counts(folder)
+    link = max(whole["link"], key=whole["link"].get)  # one with harm: the test is not vacuous
+    rest = counts(folder, without=(link,))
+    assert whole["link"][link] > 0
+    assert rest["harm"] == whole["harm"] - whole["link"][link]
+    assert link not in rest["link"] and all(rest["link"][k] == whole["link"][k] for k in rest["link"])
+    # The campaign runs every link on the same cases: each is a quarter of the runs.
+    assert rest["runs"] == whole["runs"] * 3 // 4

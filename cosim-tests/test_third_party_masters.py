@@ -1,7 +1,9 @@
 """Scenario II (cosim/scenario.py: the leader's x as robot 2 receives it, link[1,2].x, runs
 through AttackSource and FdiMitigation) co-simulated by two third-party masters, libcosim
 (PyPI libcosimpy) and ecos (PyPI ecospy; needs Debian's libtbb12, installed by scripts/setup.sh),
-and the full-scenario SSP cosim-tests/ssp/Scenario2.ssd run by libcosim, ecos and fmpy.ssp.
+and the full-scenario SSP cosim-tests/ssp/Scenario2.ssd run by libcosim, ecos and fmpy.ssp;
+libcosim and ecos also run the relative wiring (robot 2's own sensor as y_reference), through
+their APIs and as an SSD.
 
 Each master is given the FMUs, the connections and the parameters through its own API (no
 code of this project runs in between); the attack kind (AttackSource `kind`) and the
@@ -50,6 +52,9 @@ from cosim.scenario import LINKS, SCENARIO_LINK, Setup, attacked_robot, deviatio
 # all measured before the signal-only changes of commit bf6f336, after which fmpy's chirp
 # figures are 0.655 m with least_squares and 0.649 m with the learned stack, the demo's,
 # and the tolerances still hold).
+# Relative (robot 2's own sensor as y_reference, RELATIVE_PARAMETERS), measured at commit
+# c58a68c: libcosim and ecos 0.3262 vs fmpy 0.3095 -> 0.017, where the paper wiring gives
+# 0.3869 vs 0.3741 -> 0.013.
 MASTER_DEVIATION_M = {"least_squares": 0.04, "learned_stack": 0.05}
 # The same for fmpy.ssp's runner on Scenario2.ssd, twin = the same SSD with kind = none. It
 # also starts every input at 0 instead of the connected output (the robots see their
@@ -81,9 +86,18 @@ FMUS = {"robots": "RobotFormation", "attack": "AttackSource", "mitigation": "Fdi
 SSD = os.path.join(os.path.dirname(__file__), "ssp", "Scenario2.ssd")
 
 
-def connections(coupled):
+# The relative wiring ("Relative links" in the README): the receiving robot's own sensor as
+# y_reference, with the parameters a relative link takes.
+RELATIVE_PARAMETERS = {"rate_limit": 4.0, "pass_wideband": True}
+# Parameters each master run reads back after its last step: the Integer ones its parameter
+# call chose, and pass_wideband, a Boolean (which on Scenario II's chirp changes no sample).
+READ_BACK = [("attack", "kind"), ("mitigation", "forecaster"), ("mitigation", "pass_wideband")]
+
+
+def connections(coupled, relative=False):
     """(from instance, output, to instance, input) of Scenario II as cosim.scenario.run wires
-    it; without coupling, the plant alone with every link direct (the no-attack twin)."""
+    it; without coupling, the plant alone with every link direct (the no-attack twin);
+    relative, with robot 2's own sensor as the mitigation's y_reference."""
     out = []
     for j, i in LINKS:
         for ax in "xy":
@@ -97,16 +111,20 @@ def connections(coupled):
             ("robots", f"robot[{FROM}].v{AXIS}_odom", "mitigation", "aux_rate"),
             ("mitigation", "y_corrected", "robots", f"link[{FROM},{TO}].{AXIS}"),
         ]
+    if coupled and relative:
+        out.append(("robots", f"robot[{TO}].{AXIS}_meas", "mitigation", "y_reference"))
     return out
 
 
-def parameters(kind=None, forecaster=None):
+def parameters(kind=None, forecaster=None, relative=False):
     """Per instance, the parameters cosim.scenario.run sets for Scenario II; kind None: the
     plant alone."""
     p = {"robots": {"noise_std": 0.02, "seed": 1, "sample_period": STEP}}
     if kind is not None:
         p["attack"] = {"sample_period": STEP, "kind": KIND[kind]}
         p["mitigation"] = {"sample_period": STEP, "use_aux_rate": False, "forecaster": FORECASTER[forecaster]}
+        if relative:
+            p["mitigation"].update(RELATIVE_PARAMETERS)
     return p
 
 
@@ -163,12 +181,16 @@ def _libcosim_record(execution, coupled, read_back=()):
             t.level.append(level)
             t.model.append(model)
     for instance, name in read_back:
-        assert types[instance][name] == CosimVariableType.INTEGER, f"{instance}.{name}: {types[instance][name]}"
-        t.read_back[instance, name] = observer.last_integer_values(index[instance], [vr[instance][name]])[0]
+        kind = types[instance][name]
+        if kind == CosimVariableType.BOOLEAN:
+            t.read_back[instance, name] = observer.last_boolean_values(index[instance], [vr[instance][name]])[0]
+        else:
+            assert kind == CosimVariableType.INTEGER, f"{instance}.{name}: {kind}"
+            t.read_back[instance, name] = observer.last_integer_values(index[instance], [vr[instance][name]])[0]
     return t.done()
 
 
-def run_libcosim(dist, kind=None, forecaster=None):
+def run_libcosim(dist, kind=None, forecaster=None, relative=False):
     from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimSlave import CosimLocalSlave
@@ -182,7 +204,7 @@ def run_libcosim(dist, kind=None, forecaster=None):
         index[name] = execution.add_local_slave(slaves[-1])
         assert index[name] >= 0, f"libcosim could not add {name}"
         variables[name] = {v.name.decode(): v for v in execution.slave_variables(index[name])}
-    for a, out, b, inp in connections(coupled):
+    for a, out, b, inp in connections(coupled, relative):
         rc = execution.connect_real_variables(index[a], variables[a][out].reference, index[b], variables[b][inp].reference)
         assert rc == 0, f"libcosim: {a}.{out} -> {b}.{inp} not connected"
     setters = {
@@ -190,12 +212,12 @@ def run_libcosim(dist, kind=None, forecaster=None):
         CosimVariableType.INTEGER: execution.integer_initial_value,
         CosimVariableType.BOOLEAN: execution.boolean_initial_value,
     }
-    for instance, values in parameters(kind, forecaster).items():
+    for instance, values in parameters(kind, forecaster, relative).items():
         for name, value in values.items():
             # An Enumeration is missing from libcosim's variables: KeyError here.
             v = variables[instance][name]
             assert setters[CosimVariableType(v.type)](index[instance], v.reference, value), f"libcosim: {instance}.{name} = {value} refused"
-    read_back = [("attack", "kind"), ("mitigation", "forecaster")] if coupled else []
+    read_back = READ_BACK if coupled else []
     return _libcosim_record(execution, coupled, read_back)
 
 
@@ -205,7 +227,7 @@ def run_libcosim_ssp(ssp):
     _libcosim_quiet()
     execution = CosimExecution.from_ssp_file(ssp, int(round(STEP * 1e9)))
     assert execution.num_slaves() == 3
-    return _libcosim_record(execution, True, [("attack", "kind"), ("mitigation", "forecaster")])
+    return _libcosim_record(execution, True, READ_BACK)
 
 
 # ---- ecos -------------------------------------------------------------------------------
@@ -226,15 +248,16 @@ def _ecos_record(sim, coupled, parameter_set):
                 t.model.append(sim.get_integer("mitigation::selected_model"))
         assert abs(sim.get_time() - STOP) < 1e-9
         if coupled:
-            for instance, name in [("attack", "kind"), ("mitigation", "forecaster")]:
-                t.read_back[instance, name] = sim.get_integer(f"{instance}::{name}")
+            for instance, name in READ_BACK:
+                get = sim.get_bool if name == "pass_wideband" else sim.get_integer
+                t.read_back[instance, name] = get(f"{instance}::{name}")
         sim.terminate()
     finally:
         sim.free()
     return t.done()
 
 
-def run_ecos(dist, kind=None, forecaster=None):
+def run_ecos(dist, kind=None, forecaster=None, relative=False):
     from ecospy import EcosLib, EcosSimulation, EcosSimulationStructure
 
     EcosLib.set_log_level("err")
@@ -243,11 +266,11 @@ def run_ecos(dist, kind=None, forecaster=None):
     try:
         for name in FMUS if coupled else ["robots"]:
             structure.add_model(name, os.path.join(dist, FMUS[name] + ".fmu"))
-        for a, out, b, inp in connections(coupled):
+        for a, out, b, inp in connections(coupled, relative):
             structure.make_real_connection(f"{a}::{out}", f"{b}::{inp}")
         # ecos maps a Python float to Real, int to Integer and bool to Boolean. A name it does
         # not know (an Enumeration) is only warned about: the read-back catches that.
-        flat = {f"{i}::{n}": v for i, values in parameters(kind, forecaster).items() for n, v in values.items()}
+        flat = {f"{i}::{n}": v for i, values in parameters(kind, forecaster, relative).items() for n, v in values.items()}
         assert structure.add_parameter_set("scenario", flat)
         return _ecos_record(EcosSimulation(structure=structure, step_size=STEP), coupled, "scenario")
     finally:
@@ -278,8 +301,10 @@ def fmpy_runs(dist):
             if config is None:
                 cache[config] = run(Setup(scenario=SCENARIO, attack=False, mitigation=False), dist)
             else:
-                kind, forecaster = config
-                s = Setup(scenario=SCENARIO, attack_parameters={"kind": KIND[kind]}, mitigation_parameters={"forecaster": FORECASTER[forecaster]})
+                kind, forecaster, *wiring = config
+                relative = wiring == ["relative"]
+                mitigation = {"forecaster": FORECASTER[forecaster], **(RELATIVE_PARAMETERS if relative else {})}
+                s = Setup(scenario=SCENARIO, relative=relative, attack_parameters={"kind": KIND[kind]}, mitigation_parameters=mitigation)
                 cache[config] = run(s, dist)
         return cache[config]
 
@@ -317,7 +342,7 @@ def test_the_plant_alone_runs_bit_for_bit_as_under_fmpy(master, master_runs, fmp
 def test_the_chosen_kind_and_forecaster_take_effect(master, config, master_runs, fmpy_runs):
     kind, forecaster = config
     t, reference = master_runs(master, config), fmpy_runs(config)
-    assert t.read_back == {("attack", "kind"): KIND[kind], ("mitigation", "forecaster"): FORECASTER[forecaster]}
+    assert t.read_back == {("attack", "kind"): KIND[kind], ("mitigation", "forecaster"): FORECASTER[forecaster], ("mitigation", "pass_wideband"): False}
     # The injection depends on time alone: the same as under fmpy, one sample apart.
     assert_same_injection(t.a, reference.link["a"], master)
     if kind == "none":
@@ -386,14 +411,34 @@ def test_the_kinds_are_integer_parameters_to_the_master(dist):
 # ---- the full-scenario SSP -------------------------------------------------------------
 
 
-def make_ssp(dist, directory, kind="chirp"):
+def _insert_after(text, line, addition):
+    assert text.count(line) == 1, line
+    return text.replace(line, line + addition)
+
+
+def make_ssp(dist, directory, kind="chirp", relative=False):
     """Scenario2.ssd and the three FMUs as an .ssp archive (what `cargo xtask package` does
-    for the two-FMU system); another attack kind by rewriting the SSD's binding."""
+    for the two-FMU system); another attack kind by rewriting the SSD's binding; relative,
+    with robot 2's own sensor wired to y_reference and the relative link's parameters bound
+    (a Real and a Boolean)."""
     text = open(SSD, encoding="utf-8").read()
     binding = '<ssv:Parameter name="kind"><ssv:Integer value="3"/></ssv:Parameter>'
     assert text.count(binding) == 1
     text = text.replace(binding, binding.replace('"3"', f'"{KIND[kind]}"'))
-    path = os.path.join(directory, f"Scenario2-{kind}.ssp")
+    if relative:
+        text = _insert_after(text, '<ssd:Connector name="aux_rate" kind="input"><ssc:Real/></ssd:Connector>', '\n          <ssd:Connector name="y_reference" kind="input"><ssc:Real/></ssd:Connector>')
+        text = _insert_after(
+            text,
+            '<ssd:Connection startElement="mitigation" startConnector="y_corrected" endElement="robots" endConnector="link[1,2].x"/>',
+            f'\n      <ssd:Connection startElement="robots" startConnector="robot[{TO}].{AXIS}_meas" endElement="mitigation" endConnector="y_reference"/>',
+        )
+        text = _insert_after(
+            text,
+            '<ssv:Parameter name="forecaster"><ssv:Integer value="0"/></ssv:Parameter>',
+            '\n                  <ssv:Parameter name="rate_limit"><ssv:Real value="4"/></ssv:Parameter>'
+            '\n                  <ssv:Parameter name="pass_wideband"><ssv:Boolean value="true"/></ssv:Parameter>',
+        )
+    path = os.path.join(directory, f"Scenario2-{kind}{'-relative' if relative else ''}.ssp")
     with zipfile.ZipFile(path, "w", zipfile.ZIP_STORED) as z:
         z.writestr("SystemStructure.ssd", text)
         for name in FMUS.values():
@@ -429,7 +474,7 @@ def test_the_master_runs_the_ssp_as_it_runs_the_api_coupling(dist, tmp_path, mas
     the default kind)."""
     t = SSP_RUNNERS[master](make_ssp(dist, str(tmp_path), kind))
     api = master_runs(master, (kind, "least_squares"))
-    assert t.read_back == {("attack", "kind"): KIND[kind], ("mitigation", "forecaster"): 0}
+    assert t.read_back == {("attack", "kind"): KIND[kind], ("mitigation", "forecaster"): 0, ("mitigation", "pass_wideband"): False}
     np.testing.assert_array_equal(t.a, api.a)
     np.testing.assert_array_equal(t.pose, api.pose)
 
@@ -472,3 +517,31 @@ def test_fmpy_ssp_runs_the_ssp(dist, tmp_path, fmpy_runs):
         measured = float(np.hypot(*(pose[kind] - pose["none"]).T).max())
         expected = float(deviation(reference, fmpy_runs(None), ROBOT).max())
         assert abs(measured - expected) <= FMPY_SSP_DEVIATION_M, f"{kind}: {measured:.4f} m, fmpy {expected:.4f} m"
+
+
+# ---- the relative wiring ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize("master", MASTERS)
+def test_the_relative_wiring_agrees_with_fmpy(master, master_runs, fmpy_runs):
+    """Robot 2's own sensor as y_reference, through the master's API: its deviation agrees
+    with fmpy's relative run as the paper wiring's does with fmpy's, and the run is not the
+    paper wiring's (the reference and the two parameters took effect)."""
+    config = ("chirp", "least_squares", "relative")
+    t, twin = master_runs(master, config), master_runs(master, None)
+    assert t.read_back[("mitigation", "pass_wideband")] is True
+    measured = master_deviation(t, twin)
+    reference = float(deviation(fmpy_runs(config), fmpy_runs(None), ROBOT).max())
+    assert abs(measured - reference) <= MASTER_DEVIATION_M["least_squares"], f"{master}: {measured:.4f} m, fmpy {reference:.4f} m"
+    assert not np.array_equal(t.pose, master_runs(master, ("chirp", "least_squares")).pose)
+
+
+@pytest.mark.parametrize("master", MASTERS)
+def test_the_master_runs_the_relative_ssp_as_it_runs_the_api_coupling(dist, tmp_path, master, master_runs):
+    """The relative wiring as an SSD (the y_reference connection, rate_limit and
+    pass_wideband bound inline): bit for bit the master's API run of it."""
+    t = SSP_RUNNERS[master](make_ssp(dist, str(tmp_path), "chirp", relative=True))
+    api = master_runs(master, ("chirp", "least_squares", "relative"))
+    assert t.read_back == api.read_back == {("attack", "kind"): 3, ("mitigation", "forecaster"): 0, ("mitigation", "pass_wideband"): True}
+    np.testing.assert_array_equal(t.a, api.a)
+    np.testing.assert_array_equal(t.pose, api.pose)
