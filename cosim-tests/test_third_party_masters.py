@@ -51,7 +51,7 @@ from cosim.scenario import LINKS, SCENARIO_LINK, Setup, attacked_robot, deviatio
 # (the learned stack's figure with the plant-trained set, models/plant, and its own Stage I;
 # all measured before the signal-only changes of commit bf6f336, after which fmpy's chirp
 # figures are 0.655 m with least_squares and 0.649 m with the learned stack, the demo's,
-# and the tolerances still hold).
+# and at commit c58a68c 0.374 and 0.375 m; the tolerances still hold).
 # Relative (robot 2's own sensor as y_reference, RELATIVE_PARAMETERS), measured at commit
 # c58a68c: libcosim and ecos 0.3262 vs fmpy 0.3095 -> 0.017, where the paper wiring gives
 # 0.3869 vs 0.3741 -> 0.013.
