@@ -256,6 +256,21 @@ def test_event_messages_go_through_the_logger(raw):
     assert any(cat == "logEvents" and "Alarm raised at t = 3" in msg for _, cat, msg in m.messages), m.messages
 
 
+@pytest.mark.parametrize("relative", [False, True])
+def test_a_connected_reference_on_the_default_settings_is_warned_of(raw, relative):
+    """Through the logger, once: a relative link takes rate_limit 4 and pass_wideband true;
+    with them, no warning."""
+    parameters = {"rate_limit": 4.0, "pass_wideband": True} if relative else {}
+    m = raw("FdiMitigation").instantiate(logging_on=True).initialize(parameters=parameters)
+    for k in range(40):
+        m.slave.setReal([m.vr["y_reference"], m.vr["y_measured"]], [0.7 * 0.05 * k, 1.5 + 0.7 * 0.05 * k])
+        m.slave.doStep(k * 0.05, 0.05)
+    warned = [msg for _, cat, msg in m.messages if cat == "logStatusWarning" and "y_reference is connected" in msg]
+    assert len(warned) == (0 if relative else 1), m.messages
+    if not relative:
+        assert "rate_limit 2 and pass_wideband false" in warned[0] and "rate_limit 4" in warned[0], warned
+
+
 def test_unknown_log_category_is_an_error(raw):
     m = raw("FdiMitigation").instantiate()
     with pytest.raises(FMICallException):

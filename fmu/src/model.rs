@@ -114,6 +114,8 @@ pub struct FdiMitigation {
     current: Output,
     /// Alarm state of the last committed sample, for event messages.
     last_alarm: bool,
+    /// The warning about a relative link's settings was logged (once per initialisation).
+    warned_relative: bool,
 }
 
 /// What an FMU state carries beyond the parameters and the inputs.
@@ -146,6 +148,7 @@ impl FdiMitigation {
             k: 0,
             current: Output::default(),
             last_alarm: false,
+            warned_relative: false,
         }
     }
 
@@ -158,6 +161,19 @@ impl FdiMitigation {
     /// where it is not finite.
     fn reference(&self) -> f64 {
         self.held_reference.resolve(self.reference).unwrap_or(0.0)
+    }
+
+    /// Once `y_reference` is connected (non-zero): a warning, once, where the settings are not
+    /// what a link relative to the receiver takes ([`FilterConfig::relative_settings_warning`]).
+    fn warn_of_relative_settings(&mut self, r: f64, log: &dyn Log) {
+        if self.warned_relative || r == 0.0 {
+            return;
+        }
+        self.warned_relative = true;
+        if let Some(why) = self.cfg.relative_settings_warning() {
+            let at = self.t0 + self.k as f64 * self.cfg.sample_period;
+            log.warning(format_args!("y_reference is connected (t = {at}) with {why}"));
+        }
     }
 
     /// Re-evaluates the outputs after an input changed or time moved.
@@ -522,6 +538,7 @@ impl FmuModel for FdiMitigation {
         self.t0 = experiment.start_time;
         self.time = experiment.start_time;
         self.k = 0;
+        self.warned_relative = false;
         self.refresh();
         Ok(())
     }
@@ -531,6 +548,7 @@ impl FmuModel for FdiMitigation {
         let n = fmi_export::samples_until(self.t0, self.k, ts, t + h)?;
         // The inputs are held over the step, and so is the reference they are taken against.
         let r = self.reference();
+        self.warn_of_relative_settings(r, log);
         let f = self
             .filter
             .as_mut()
@@ -713,6 +731,64 @@ mod tests {
         let (a, b) = (run(&lost), run(&held));
         assert!(a.iter().all(|o| o.0.is_finite() && o.1.is_finite()));
         assert_eq!(a, b);
+    }
+
+    /// Collects the warnings logged.
+    #[derive(Default)]
+    struct Warnings(std::cell::RefCell<Vec<String>>);
+    impl Log for Warnings {
+        fn event(&self, _: std::fmt::Arguments<'_>) {}
+        fn warning(&self, message: std::fmt::Arguments<'_>) {
+            self.0.borrow_mut().push(message.to_string());
+        }
+    }
+
+    /// The warnings of 100 samples of a neighbour's position, with the reference connected
+    /// or not, on settings `set`.
+    fn warnings_with(connected: bool, set: impl Fn(&mut FdiMitigation)) -> Vec<String> {
+        let mut m = FdiMitigation::with_models(Err("no models in this test".into()));
+        set(&mut m);
+        m.exit_initialization_mode(&Experiment {
+            start_time: 0.0,
+            stop_time: None,
+            tolerance: None,
+        })
+        .expect("the settings initialise");
+        let log = Warnings::default();
+        let ts = m.cfg.sample_period;
+        for k in 0..100 {
+            let (y, own) = neighbour(k);
+            if connected {
+                m.set_real(vr::Y_REFERENCE, own).expect("a reference");
+            }
+            m.set_real(vr::Y_MEASURED, y).expect("a measurement");
+            m.do_step(k as f64 * ts, ts, &log).expect("a step");
+        }
+        log.0.into_inner()
+    }
+
+    #[test]
+    fn a_connected_reference_on_the_default_settings_is_warned_of_once() {
+        let defaults = warnings_with(true, |_| {});
+        assert_eq!(defaults.len(), 1, "{defaults:?}");
+        assert!(
+            defaults[0].contains("rate_limit 2 and pass_wideband false"),
+            "{}",
+            defaults[0]
+        );
+        let one_wrong = warnings_with(true, |m| m.set_real(vr::RATE_LIMIT, 4.0).expect("a rate limit"));
+        assert_eq!(one_wrong.len(), 1, "pass_wideband is still false");
+        let relative = |m: &mut FdiMitigation| {
+            m.set_real(vr::RATE_LIMIT, 4.0).expect("a rate limit");
+            m.set_boolean(vr::PASS_WIDEBAND, true).expect("pass_wideband");
+        };
+        assert!(warnings_with(true, relative).is_empty());
+        assert!(warnings_with(false, |_| {}).is_empty(), "unconnected");
+        let with_rate = |m: &mut FdiMitigation| m.set_boolean(vr::USE_AUX_RATE, true).expect("use_aux_rate");
+        assert!(
+            warnings_with(true, with_rate).is_empty(),
+            "rate_limit and pass_wideband are signal only"
+        );
     }
 
     #[test]

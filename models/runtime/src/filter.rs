@@ -191,7 +191,25 @@ impl Default for FilterConfig {
     }
 }
 
+/// The `rate_limit` a link relative to the receiver takes: two robots of the default plant's
+/// 2 m/s top speed change their difference at up to 4 m/s (README, "Relative links").
+pub const RELATIVE_RATE_LIMIT: f64 = 4.0;
+
 impl FilterConfig {
+    /// Signal only, on a link relative to the receiver (a reference connected): why these
+    /// settings are not what such a link takes, `rate_limit` ≥ [`RELATIVE_RATE_LIMIT`] and
+    /// `pass_wideband`. On the campaign's links between robots the defaults there did harm
+    /// where those do none (README, "Relative links"). None with the rate (both settings are
+    /// signal only's) or where they are.
+    pub fn relative_settings_warning(&self) -> Option<String> {
+        (!self.use_aux_rate && (self.rate_limit < RELATIVE_RATE_LIMIT || !self.pass_wideband)).then(|| {
+            format!(
+                "rate_limit {} and pass_wideband {}: a link relative to the receiving robot takes rate_limit {RELATIVE_RATE_LIMIT} (the two robots' top speeds) and pass_wideband true (README, \"Relative links\")",
+                self.rate_limit, self.pass_wideband
+            )
+        })
+    }
+
     /// A bound in seconds as samples (0 = unbounded).
     fn samples_of(&self, seconds: f64) -> usize {
         (seconds / self.sample_period).round().min(1e9) as usize
