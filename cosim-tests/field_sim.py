@@ -98,10 +98,10 @@ def through_the_bridge(setup, dist, workdir):
 
 def setup(scenario, relative=False):
     """Scenario `scenario` with its chirp, mitigated; relative: Scenario II's link taken
-    relative to robot 2's own sensor, at the difference's `rate_limit` of 4 and with
-    `pass_wideband` (README, "Relative links")."""
+    relative to robot 2's own sensor, on the settings a connected reference takes
+    (README, "Relative links")."""
     if relative:
-        return Setup(scenario=scenario, relative=True, mitigation_parameters={"rate_limit": 4.0, "pass_wideband": True})
+        return Setup(scenario=scenario, relative=True)
     return Setup(scenario=scenario)
 
 

@@ -142,7 +142,7 @@ def main():
         }
         if sc == 2:
             # Robot 2's own sensor as y_reference (README, "Relative links").
-            runs["attack, mitigated, relative to robot 2"] = run(Setup(scenario=2, attack=True, mitigation=True, relative=True, mitigation_parameters={"rate_limit": 4.0, "pass_wideband": True}), args.dist)
+            runs["attack, mitigated, relative to robot 2"] = run(Setup(scenario=2, attack=True, mitigation=True, relative=True), args.dist)
         if sc == 1:
             runs["attack, mitigated, no odometry"] = run(Setup(scenario=1, attack=True, mitigation=True, use_aux=False), args.dist)
             runs["attack, mitigated, no odometry, up to 10 s"] = run(Setup(scenario=1, attack=True, mitigation=True, use_aux=False, mitigation_parameters=LONG_FREE_RUN), args.dist)

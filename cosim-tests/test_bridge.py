@@ -133,7 +133,7 @@ def test_a_stream_relative_to_a_reference_gives_the_fmus_relative_outputs_bit_fo
     t, y, _ = recorded_stream()
     own = route(t)[1] - 0.8 + np.random.default_rng(3).normal(0.0, 0.02, N)
     own[lost_reference] = np.nan
-    parameters = {"rate_limit": 4.0}
+    parameters = {"relative_rate_limit": 3.5}
     expected = through_the_fmu(dist, parameters, y[unreferenced:], np.zeros(N), own[unreferenced:])
     assert any(e[2] for e in expected), "the attack raises the alarm in the FMU"
     assert any(e[0] != y[unreferenced + k] for k, e in enumerate(expected)), "the FMU corrects"

@@ -374,7 +374,7 @@ def test_the_ros2_mode_takes_the_reference_from_a_point_stamped_and_gives_the_fm
     # reference's subscription is in the graph, keep last 1 like the rate's.
     t, y, _ = recorded_stream()
     own = route(t)[1] - 0.8 + np.random.default_rng(3).normal(0.0, 0.02, N)
-    parameters = {"rate_limit": 4.0}
+    parameters = {"relative_rate_limit": 3.5}
     expected = through_the_fmu(dist, parameters, y, np.zeros(N), own)
     assert any(e[0] != y[k] for k, e in enumerate(expected)), "the FMU corrects"
 

@@ -28,8 +28,8 @@ CASES = {
 RELATIVE_CASES = {
     133: "straight / follower -> follower / chirp A4 0.2-2Hz / at maneuver / seed 1",
     88: "straight / leader -> follower / chirp A4 0.2-2Hz / t=3s / seed 1",
-    # A noise attack that goes wideband: `pass_wideband` passes it (0.137 m, where the
-    # clamp did harm, 0.168 m against 0.137 m unmitigated).
+    # A noise attack that goes wideband: `relative_pass_wideband` passes it (0.137 m, where
+    # the clamp did harm, 0.168 m against 0.137 m unmitigated).
     171: "straight / follower -> follower / noise 0.5 / at maneuver / seed 1",
 }
 
@@ -45,11 +45,10 @@ def harness_trace(n, tmp_path, *flags):
 def test_harness_and_fmpy_give_the_same_samples(dist, tmp_path, n, relative):
     h = harness_trace(n, tmp_path, *(["--relative-links"] if relative else []))
     assert h["case"] == (RELATIVE_CASES if relative else CASES)[n]
-    # The relative wiring gives FdiMitigation a reference, twice the rate limit and
-    # pass_wideband.
+    # The relative wiring gives FdiMitigation a reference and no settings of its own: the
+    # FMU takes relative_rate_limit and relative_pass_wideband by itself.
     assert ("y_reference" in h) == relative
-    assert ("rate_limit" in h["mitigation"]) == relative
-    assert h["mitigation"].get("pass_wideband", False) == relative
+    assert not {"rate_limit", "pass_wideband", "relative_rate_limit", "relative_pass_wideband"} & set(h["mitigation"])
     frm, to, axis = h["link"]
     r = run(
         Setup(

@@ -256,19 +256,22 @@ def test_event_messages_go_through_the_logger(raw):
     assert any(cat == "logEvents" and "Alarm raised at t = 3" in msg for _, cat, msg in m.messages), m.messages
 
 
-@pytest.mark.parametrize("relative", [False, True])
-def test_a_connected_reference_on_the_default_settings_is_warned_of(raw, relative):
-    """Through the logger, once: a relative link takes rate_limit 4 and pass_wideband true;
-    with them, no warning."""
-    parameters = {"rate_limit": 4.0, "pass_wideband": True} if relative else {}
-    m = raw("FdiMitigation").instantiate(logging_on=True).initialize(parameters=parameters)
+@pytest.mark.parametrize("connected", [False, True])
+def test_a_connected_reference_takes_the_relative_settings_and_says_so_once(raw, connected):
+    """Through the logger, once, as an event (not a warning): from the first non-zero
+    y_reference on, the difference is mitigated on relative_rate_limit and
+    relative_pass_wideband."""
+    m = raw("FdiMitigation").instantiate(logging_on=True).initialize(parameters={"relative_rate_limit": 3.5})
     for k in range(40):
-        m.slave.setReal([m.vr["y_reference"], m.vr["y_measured"]], [0.7 * 0.05 * k, 1.5 + 0.7 * 0.05 * k])
+        own = 0.7 * 0.05 * k if connected else 0.0
+        m.slave.setReal([m.vr["y_reference"], m.vr["y_measured"]], [own, 1.5 + 0.7 * 0.05 * k])
         m.slave.doStep(k * 0.05, 0.05)
-    warned = [msg for _, cat, msg in m.messages if cat == "logStatusWarning" and "y_reference is connected" in msg]
-    assert len(warned) == (0 if relative else 1), m.messages
-    if not relative:
-        assert "rate_limit 2 and pass_wideband false" in warned[0] and "rate_limit 4" in warned[0], warned
+    said = [(cat, msg) for _, cat, msg in m.messages if "y_reference is connected" in msg]
+    assert len(said) == (1 if connected else 0), m.messages
+    if connected:
+        # The first sample's reference is 0: connected from the second on.
+        assert said[0][0] == "logEvents" and "t = 0.05" in said[0][1], said
+        assert "relative_rate_limit 3.5 and relative_pass_wideband true" in said[0][1], said
 
 
 def test_unknown_log_category_is_an_error(raw):

@@ -32,8 +32,8 @@ REFERENCE = {
     (2, "mitigated, relative to robot 2"): 0.309,
 }
 # Scenario II's link relative to the receiving robot: robot 2's own sensor as y_reference,
-# the rate limit of a difference of two robots and pass_wideband (README, "Relative links").
-RELATIVE = {"rate_limit": 4.0, "pass_wideband": True}
+# on FdiMitigation's defaults (a connected reference takes relative_rate_limit and
+# relative_pass_wideband: README, "Relative links").
 
 
 @pytest.fixture(scope="module")
@@ -46,8 +46,8 @@ def runs(dist):
         out[sc, "mitigated, long free run"] = run(Setup(scenario=sc, mitigation_parameters=LONG_FREE_RUN), dist)
         out[sc, "mitigation only"] = run(Setup(scenario=sc, attack=False, mitigation=True), dist)
     out[2, "mitigated, long free run, no envelope"] = run(Setup(scenario=2, mitigation_parameters=NO_ENVELOPE), dist)
-    out[2, "mitigated, relative to robot 2"] = run(Setup(scenario=2, relative=True, mitigation_parameters=RELATIVE), dist)
-    out[2, "relative, mitigation only"] = run(Setup(scenario=2, attack=False, relative=True, mitigation_parameters=RELATIVE), dist)
+    out[2, "mitigated, relative to robot 2"] = run(Setup(scenario=2, relative=True), dist)
+    out[2, "relative, mitigation only"] = run(Setup(scenario=2, attack=False, relative=True), dist)
     out[1, "mitigated, signal only"] = run(Setup(scenario=1, use_aux=False), dist)
     out[1, "mitigated, signal only, long free run"] = run(Setup(scenario=1, use_aux=False, mitigation_parameters=LONG_FREE_RUN), dist)
     return out

@@ -52,8 +52,9 @@ from cosim.scenario import LINKS, SCENARIO_LINK, Setup, attacked_robot, deviatio
 # all measured before the signal-only changes of commit bf6f336, after which fmpy's chirp
 # figures are 0.655 m with least_squares and 0.649 m with the learned stack, the demo's,
 # and at commit c58a68c 0.374 and 0.375 m; the tolerances still hold).
-# Relative (robot 2's own sensor as y_reference, RELATIVE_PARAMETERS), measured at commit
-# c58a68c: libcosim and ecos 0.3262 vs fmpy 0.3095 -> 0.017, where the paper wiring gives
+# Relative (robot 2's own sensor as y_reference), measured at commit c58a68c with
+# rate_limit 4 and pass_wideband bound, the settings a connected reference now takes by
+# default: libcosim and ecos 0.3262 vs fmpy 0.3095 -> 0.017, where the paper wiring gives
 # 0.3869 vs 0.3741 -> 0.013.
 MASTER_DEVIATION_M = {"least_squares": 0.04, "learned_stack": 0.05}
 # The same for fmpy.ssp's runner on Scenario2.ssd, twin = the same SSD with kind = none. It
@@ -87,8 +88,7 @@ SSD = os.path.join(os.path.dirname(__file__), "ssp", "Scenario2.ssd")
 
 
 # The relative wiring ("Relative links" in the README): the receiving robot's own sensor as
-# y_reference, with the parameters a relative link takes.
-RELATIVE_PARAMETERS = {"rate_limit": 4.0, "pass_wideband": True}
+# y_reference, on FdiMitigation's defaults (relative_rate_limit, relative_pass_wideband).
 # Parameters each master run reads back after its last step: the Integer ones its parameter
 # call chose, and pass_wideband, a Boolean (which on Scenario II's chirp changes no sample).
 READ_BACK = [("attack", "kind"), ("mitigation", "forecaster"), ("mitigation", "pass_wideband")]
@@ -123,8 +123,6 @@ def parameters(kind=None, forecaster=None, relative=False):
     if kind is not None:
         p["attack"] = {"sample_period": STEP, "kind": KIND[kind]}
         p["mitigation"] = {"sample_period": STEP, "use_aux_rate": False, "forecaster": FORECASTER[forecaster]}
-        if relative:
-            p["mitigation"].update(RELATIVE_PARAMETERS)
     return p
 
 
@@ -303,7 +301,7 @@ def fmpy_runs(dist):
             else:
                 kind, forecaster, *wiring = config
                 relative = wiring == ["relative"]
-                mitigation = {"forecaster": FORECASTER[forecaster], **(RELATIVE_PARAMETERS if relative else {})}
+                mitigation = {"forecaster": FORECASTER[forecaster]}
                 s = Setup(scenario=SCENARIO, relative=relative, attack_parameters={"kind": KIND[kind]}, mitigation_parameters=mitigation)
                 cache[config] = run(s, dist)
         return cache[config]
@@ -419,8 +417,7 @@ def _insert_after(text, line, addition):
 def make_ssp(dist, directory, kind="chirp", relative=False):
     """Scenario2.ssd and the three FMUs as an .ssp archive (what `cargo xtask package` does
     for the two-FMU system); another attack kind by rewriting the SSD's binding; relative,
-    with robot 2's own sensor wired to y_reference and the relative link's parameters bound
-    (a Real and a Boolean)."""
+    with robot 2's own sensor wired to y_reference."""
     text = open(SSD, encoding="utf-8").read()
     binding = '<ssv:Parameter name="kind"><ssv:Integer value="3"/></ssv:Parameter>'
     assert text.count(binding) == 1
@@ -431,12 +428,6 @@ def make_ssp(dist, directory, kind="chirp", relative=False):
             text,
             '<ssd:Connection startElement="mitigation" startConnector="y_corrected" endElement="robots" endConnector="link[1,2].x"/>',
             f'\n      <ssd:Connection startElement="robots" startConnector="robot[{TO}].{AXIS}_meas" endElement="mitigation" endConnector="y_reference"/>',
-        )
-        text = _insert_after(
-            text,
-            '<ssv:Parameter name="forecaster"><ssv:Integer value="0"/></ssv:Parameter>',
-            '\n                  <ssv:Parameter name="rate_limit"><ssv:Real value="4"/></ssv:Parameter>'
-            '\n                  <ssv:Parameter name="pass_wideband"><ssv:Boolean value="true"/></ssv:Parameter>',
         )
     path = os.path.join(directory, f"Scenario2-{kind}{'-relative' if relative else ''}.ssp")
     with zipfile.ZipFile(path, "w", zipfile.ZIP_STORED) as z:
@@ -526,10 +517,9 @@ def test_fmpy_ssp_runs_the_ssp(dist, tmp_path, fmpy_runs):
 def test_the_relative_wiring_agrees_with_fmpy(master, master_runs, fmpy_runs):
     """Robot 2's own sensor as y_reference, through the master's API: its deviation agrees
     with fmpy's relative run as the paper wiring's does with fmpy's, and the run is not the
-    paper wiring's (the reference and the two parameters took effect)."""
+    paper wiring's (the reference took effect)."""
     config = ("chirp", "least_squares", "relative")
     t, twin = master_runs(master, config), master_runs(master, None)
-    assert t.read_back[("mitigation", "pass_wideband")] is True
     measured = master_deviation(t, twin)
     reference = float(deviation(fmpy_runs(config), fmpy_runs(None), ROBOT).max())
     assert abs(measured - reference) <= MASTER_DEVIATION_M["least_squares"], f"{master}: {measured:.4f} m, fmpy {reference:.4f} m"
@@ -538,10 +528,10 @@ def test_the_relative_wiring_agrees_with_fmpy(master, master_runs, fmpy_runs):
 
 @pytest.mark.parametrize("master", MASTERS)
 def test_the_master_runs_the_relative_ssp_as_it_runs_the_api_coupling(dist, tmp_path, master, master_runs):
-    """The relative wiring as an SSD (the y_reference connection, rate_limit and
-    pass_wideband bound inline): bit for bit the master's API run of it."""
+    """The relative wiring as an SSD (the y_reference connection): bit for bit the
+    master's API run of it."""
     t = SSP_RUNNERS[master](make_ssp(dist, str(tmp_path), "chirp", relative=True))
     api = master_runs(master, ("chirp", "least_squares", "relative"))
-    assert t.read_back == api.read_back == {("attack", "kind"): 3, ("mitigation", "forecaster"): 0, ("mitigation", "pass_wideband"): True}
+    assert t.read_back == api.read_back == {("attack", "kind"): 3, ("mitigation", "forecaster"): 0, ("mitigation", "pass_wideband"): False}
     np.testing.assert_array_equal(t.a, api.a)
     np.testing.assert_array_equal(t.pose, api.pose)

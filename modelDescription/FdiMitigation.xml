@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table in Rust by `cargo xtask model-description`; do not edit. -->
-<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{332d83b0-4d50-5c89-7ab0-83e4f9a9ab14}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FdiMitigation" guid="{df84078e-de81-7eaf-637b-195480e56a90}" description="Online mitigation of false data injection on a measured signal: forecasts the signal from trusted history, detects the injection from the residual, outputs the corrected signal" generationTool="fmi-export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FdiMitigation" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1"></Unit>
@@ -120,90 +120,98 @@
       <Real start="3" min="0"/>
     </ScalarVariable>
     <!-- 27 -->
-    <ScalarVariable name="pass_wideband" valueReference="41" description="Signal only, followed at the plant's pace: an alarm found wideband (noise-like: the measurement changes side of the free run at 40 % or more of its samples, or half or more of its increments are beyond the plant's step and turn sign) passes the measurement instead of clamping it symmetrically about the free run; the plant low-passes zero-mean noise. An alarm raised within 10 samples (0.5 s at 20 Hz) of an accepted level shift is taken as wideband from its first sample. Set it true with y_reference connected, with rate_limit 4 (README, &quot;Relative links&quot;); false = the clamp" causality="parameter" variability="fixed">
+    <ScalarVariable name="pass_wideband" valueReference="41" description="Signal only, followed at the plant's pace: an alarm found wideband (noise-like: the measurement changes side of the free run at 40 % or more of its samples, or half or more of its increments are beyond the plant's step and turn sign) passes the measurement instead of clamping it symmetrically about the free run; the plant low-passes zero-mean noise. An alarm raised within 10 samples (0.5 s at 20 Hz) of an accepted level shift is taken as wideband from its first sample. False (default) = the clamp; with y_reference connected, relative_pass_wideband applies instead" causality="parameter" variability="fixed">
       <Boolean start="false"/>
     </ScalarVariable>
     <!-- 28 -->
+    <ScalarVariable name="relative_rate_limit" valueReference="42" description="Signal only, once y_reference is connected (non-zero): rate_limit for the difference y_measured - y_reference. Default 4: two robots of 2 m/s each change their difference at up to 4 m/s (README, &quot;Relative links&quot;). 0 = no bound" causality="parameter" variability="fixed">
+      <Real start="4" min="0"/>
+    </ScalarVariable>
+    <!-- 29 -->
+    <ScalarVariable name="relative_pass_wideband" valueReference="43" description="Signal only, once y_reference is connected (non-zero): pass_wideband for the difference y_measured - y_reference. Default true: on the campaign's links between robots the clamp did harm in noise attacks that passing does not (README, &quot;Relative links&quot;)" causality="parameter" variability="fixed">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <!-- 30 -->
     <ScalarVariable name="trend_window" valueReference="19" description="Signal only: trusted samples whose straight-line slope a free run extrapolates" causality="parameter" variability="fixed">
       <Integer start="20" min="2" max="100000"/>
     </ScalarVariable>
-    <!-- 29 -->
+    <!-- 31 -->
     <ScalarVariable name="level_shift" valueReference="22" description="Signal only, a jump after which the measurement moves as before: 0 = accept it once the two samples after the jump move as the plant can (the jump's sample and the next pass meanwhile: the end of an undetected ramp is taken at once, so nothing is made worse than without mitigation; a bias passes), 1 = remove it until the measurement returns (biases removed; the end of an undetected ramp is held off too, which makes that run worse)" causality="parameter" variability="fixed">
       <Integer start="0" min="0" max="1"/>
     </ScalarVariable>
-    <!-- 30 -->
+    <!-- 32 -->
     <ScalarVariable name="warmup" valueReference="12" description="Samples before the detector may act" causality="parameter" variability="fixed">
       <Integer start="20" min="0" max="100000"/>
     </ScalarVariable>
-    <!-- 31 -->
+    <!-- 33 -->
     <ScalarVariable name="classifier_steps" valueReference="26" description="Learned forecasters: samples each Stage I classification is spread over (its classifier run in as many parts of about equal arithmetic, one per sample from the one that completes the image); the level found applies from the sample after the last part. 1 = at once, as offline" causality="parameter" variability="fixed">
       <Integer start="3" min="1" max="6"/>
     </ScalarVariable>
-    <!-- 32 -->
+    <!-- 34 -->
     <ScalarVariable name="y_measured" valueReference="20" description="The measurement as received, possibly compromised; NaN or Inf is treated as an untrusted sample" causality="input" variability="discrete">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- 33 -->
+    <!-- 35 -->
     <ScalarVariable name="aux_rate" valueReference="21" description="Rate of the measured quantity from an independent source (per second), used when use_aux_rate" causality="input" variability="discrete">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- 34 -->
-    <ScalarVariable name="y_reference" valueReference="40" description="A trusted reading that moves with y_measured, e.g. the receiving robot's own position sensor (same axis) where y_measured is a neighbour's position: the mitigation works on y_measured - y_reference, and y_corrected adds it back. 0 (unconnected) = on y_measured itself. Connected, rate_limit bounds the difference's rate (two robots of 2 m/s each: 4; set pass_wideband true too) and aux_rate is the difference's rate. A non-finite value stands for the last finite one (README, &quot;Relative links&quot;)" causality="input" variability="discrete">
+    <!-- 36 -->
+    <ScalarVariable name="y_reference" valueReference="40" description="A trusted reading that moves with y_measured, e.g. the receiving robot's own position sensor (same axis) where y_measured is a neighbour's position: the mitigation works on y_measured - y_reference, and y_corrected adds it back. 0 (unconnected) = on y_measured itself. From its first non-zero value on, the difference is mitigated on relative_rate_limit and relative_pass_wideband instead of rate_limit and pass_wideband, and aux_rate is the difference's rate. A non-finite value stands for the last finite one (README, &quot;Relative links&quot;)" causality="input" variability="discrete">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- 35 -->
+    <!-- 37 -->
     <ScalarVariable name="y_corrected" valueReference="30" description="The corrected measurement: y_measured when trusted, the forecast when not; never NaN" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 36 -->
+    <!-- 38 -->
     <ScalarVariable name="attack_estimate" valueReference="31" description="The injected signal removed, y_measured - y_corrected (0 when trusted or for a non-finite input)" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 37 -->
+    <!-- 39 -->
     <ScalarVariable name="alarm" valueReference="32" description="True while the measurement is not trusted" causality="output" variability="discrete" initial="calculated">
       <Boolean/>
     </ScalarVariable>
-    <!-- 38 -->
+    <!-- 40 -->
     <ScalarVariable name="complexity_level" valueReference="33" description="Stage I complexity level 1..3 (learned_stack); 0 = not classified yet or least_squares" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- 39 -->
+    <!-- 41 -->
     <ScalarVariable name="confidence" valueReference="34" description="Top normalised confidence score of the Stage I classifier; 0 when not classified" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 40 -->
+    <!-- 42 -->
     <ScalarVariable name="selected_model" valueReference="35" description="Forecaster in use: 1 = least-squares AR(p)/ARX; learned_stack: 0 = mean of the fallback models (eq 3.13), 2 = GRU, 3 = LSTM, 4 = CNN-LSTM, 5 = ResNet-50-LSTM, 6 = Xception-LSTM, 7 = AR(p) fitted on the window, 8 = persistence, 9 = the straight line of the newest samples (in the sets that carry it)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- 41 -->
+    <!-- 43 -->
     <ScalarVariable name="residual_score" valueReference="36" description="Normalised residual (y_measured - forecast) / sigma of the current sample" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- 42 -->
+    <!-- 44 -->
     <ScalarVariable name="status" valueReference="37" description="0 = trusted (the measurement passes), 1 = mitigating (alarm: the output is the correction), 2 = degraded (the alarm outlasted max_mitigation: the output follows degraded_policy), 3 = warming up" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="35" dependencies="32 33 34"/>
-      <Unknown index="36" dependencies="32 33 34"/>
-      <Unknown index="37" dependencies="32 33 34"/>
-      <Unknown index="38" dependencies=""/>
-      <Unknown index="39" dependencies=""/>
+      <Unknown index="37" dependencies="34 35 36"/>
+      <Unknown index="38" dependencies="34 35 36"/>
+      <Unknown index="39" dependencies="34 35 36"/>
       <Unknown index="40" dependencies=""/>
-      <Unknown index="41" dependencies="32 33 34"/>
-      <Unknown index="42" dependencies="32 33 34"/>
+      <Unknown index="41" dependencies=""/>
+      <Unknown index="42" dependencies=""/>
+      <Unknown index="43" dependencies="34 35 36"/>
+      <Unknown index="44" dependencies="34 35 36"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="35"/>
-      <Unknown index="36"/>
       <Unknown index="37"/>
       <Unknown index="38"/>
       <Unknown index="39"/>
       <Unknown index="40"/>
       <Unknown index="41"/>
       <Unknown index="42"/>
+      <Unknown index="43"/>
+      <Unknown index="44"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -130,21 +130,6 @@ impl BridgeConfig {
         Ok(c)
     }
 
-    /// What the settings leave to the user to decide, for the log at start: a reference key
-    /// with filter settings that a link relative to the receiver does not take
-    /// ([`FilterConfig::relative_settings_warning`]).
-    pub fn warnings(&self) -> Vec<String> {
-        let relative = self
-            .keys
-            .reference
-            .as_ref()
-            .and_then(|_| self.filter.relative_settings_warning());
-        relative
-            .map(|why| format!("keys.reference is set with {why}"))
-            .into_iter()
-            .collect()
-    }
-
     /// # Errors
     /// A key expression without its one `*` (or `{id}`), a bound out of range, a ROS 2
     /// node name or namespace that is not a ROS name, filter settings the filter refuses.

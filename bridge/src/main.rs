@@ -56,9 +56,6 @@ fn run(args: Args) -> Result<(), String> {
         );
     }
     cfg.validate()?;
-    for w in cfg.warnings() {
-        eprintln!("fdi-bridge: warning: {w}");
-    }
     if args.print_config {
         println!("{}", serde_json::to_string_pretty(&cfg).map_err(|e| e.to_string())?);
         return Ok(());

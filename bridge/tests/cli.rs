@@ -64,29 +64,3 @@ fn a_bad_configuration_is_refused_with_a_message() {
         assert!(err.contains(says), "{text}: expected {says:?} in {err:?}");
     }
 }
-
-#[test]
-fn a_reference_key_on_settings_a_relative_link_does_not_take_is_warned_of() {
-    for (filter, warned) in [
-        ("{}", true),
-        ("{ rate_limit: 4 }", true),
-        ("{ rate_limit: 4, pass_wideband: true }", false),
-        ("{ use_aux_rate: true }", false),
-    ] {
-        let path = write(
-            "reference.json5",
-            &format!("{{ keys: {{ reference: \"robot/*/own\" }}, filter: {filter} }}"),
-        );
-        let out = bridge().args(["-c"]).arg(&path).arg("--print-config").output().unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert!(out.status.success(), "{filter}: {err}");
-        assert_eq!(
-            err.contains("warning: keys.reference is set with rate_limit"),
-            warned,
-            "{filter}: {err:?}"
-        );
-    }
-    // Without a reference key, no warning on any settings.
-    let out = bridge().arg("--print-config").output().unwrap();
-    assert!(!String::from_utf8_lossy(&out.stderr).contains("warning"));
-}

@@ -75,6 +75,8 @@ pub mod vr {
     pub const FOLLOW_AT_PLANT_PACE: u32 = 38;
     pub const PACE_FLOOR: u32 = 39;
     pub const PASS_WIDEBAND: u32 = 41;
+    pub const RELATIVE_RATE_LIMIT: u32 = 42;
+    pub const RELATIVE_PASS_WIDEBAND: u32 = 43;
     pub const Y_MEASURED: u32 = 20;
     pub const AUX_RATE: u32 = 21;
     pub const Y_REFERENCE: u32 = 40;
@@ -114,8 +116,9 @@ pub struct FdiMitigation {
     current: Output,
     /// Alarm state of the last committed sample, for event messages.
     last_alarm: bool,
-    /// The warning about a relative link's settings was logged (once per initialisation).
-    warned_relative: bool,
+    /// The event that the relative settings are in force was logged (once per
+    /// initialisation).
+    said_relative: bool,
 }
 
 /// What an FMU state carries beyond the parameters and the inputs.
@@ -127,6 +130,8 @@ pub struct Dynamic {
     current: Output,
     last_alarm: bool,
     held_reference: f64,
+    /// The filter takes the stream relative to the reference ([`Filter::take_relative`]).
+    relative: bool,
     mitigator: MitigatorState,
 }
 
@@ -148,7 +153,7 @@ impl FdiMitigation {
             k: 0,
             current: Output::default(),
             last_alarm: false,
-            warned_relative: false,
+            said_relative: false,
         }
     }
 
@@ -163,16 +168,13 @@ impl FdiMitigation {
         self.held_reference.resolve(self.reference).unwrap_or(0.0)
     }
 
-    /// Once `y_reference` is connected (non-zero): a warning, once, where the settings are not
-    /// what a link relative to the receiver takes ([`FilterConfig::relative_settings_warning`]).
-    fn warn_of_relative_settings(&mut self, r: f64, log: &dyn Log) {
-        if self.warned_relative || r == 0.0 {
-            return;
-        }
-        self.warned_relative = true;
-        if let Some(why) = self.cfg.relative_settings_warning() {
-            let at = self.t0 + self.k as f64 * self.cfg.sample_period;
-            log.warning(format_args!("y_reference is connected (t = {at}) with {why}"));
+    /// Once `y_reference` is connected (non-zero), the filter takes the stream relative to it:
+    /// the relative settings from then on ([`Filter::take_relative`]).
+    fn take_relative_if_connected(&mut self, r: f64) {
+        if r != 0.0 {
+            if let Some(f) = self.filter.as_mut() {
+                f.take_relative();
+            }
         }
     }
 
@@ -180,6 +182,7 @@ impl FdiMitigation {
     fn refresh(&mut self) {
         if self.at_sample_instant() {
             let r = self.reference();
+            self.take_relative_if_connected(r);
             if let Some(f) = self.filter.as_mut() {
                 self.current = Output::relative(&f.evaluate(self.y - r, self.aux), self.y, r);
             }
@@ -293,14 +296,16 @@ impl FmuModel for FdiMitigation {
             Variable::real_parameter("accel_limit", vr::ACCEL_LIMIT, d.accel_limit, "", "Signal only: the acceleration (per second squared) the plausibility envelope allows the measured quantity beyond its motion before an alarm; in alarm the output is kept no farther from any value in the envelope than the measurement is (a measurement inside it passes, an attack larger than it is removed). 0 = no envelope (the output is the free run)").real_range(Some(0.0), None),
             Variable::boolean_parameter("follow_at_plant_pace", vr::FOLLOW_AT_PLANT_PACE, d.follow_at_plant_pace, "Signal only, with the envelope: in alarm the envelope judges the measurement as followed no faster than the plant can move (between standing and the free run's speed, widened by accel_limit times the time since the alarm and by the noise of one increment or, where larger, pace_floor), so that the output moves no faster than the plant could and an attack's fast swings reach it only at that pace; a measurement beyond the envelope by more than its width is judged as measured, and the pace starts again from the output; false = the measurement itself, the rule before this release, with max_mitigation 2 s (README, \"Followed at the plant's pace\")"),
             Variable::real_parameter("pace_floor", vr::PACE_FLOOR, d.pace_floor, "", "Signal only, followed at the plant's pace: the least rate (per second) at which the output may move towards the measurement in alarm, whatever the envelope's speeds and the noise of one increment allow. Default 3, 1.5 times rate_limit's 2 m/s: a measurement sweeping at the plant's top speed with noise on top is followed without a lag that builds up; rate_limit's 2 is the floor before this release (README, \"The pace's floor\"). 0 = no floor").real_range(Some(0.0), None),
-            Variable::boolean_parameter("pass_wideband", vr::PASS_WIDEBAND, d.pass_wideband, "Signal only, followed at the plant's pace: an alarm found wideband (noise-like: the measurement changes side of the free run at 40 % or more of its samples, or half or more of its increments are beyond the plant's step and turn sign) passes the measurement instead of clamping it symmetrically about the free run; the plant low-passes zero-mean noise. An alarm raised within 10 samples (0.5 s at 20 Hz) of an accepted level shift is taken as wideband from its first sample. Set it true with y_reference connected, with rate_limit 4 (README, \"Relative links\"); false = the clamp"),
+            Variable::boolean_parameter("pass_wideband", vr::PASS_WIDEBAND, d.pass_wideband, "Signal only, followed at the plant's pace: an alarm found wideband (noise-like: the measurement changes side of the free run at 40 % or more of its samples, or half or more of its increments are beyond the plant's step and turn sign) passes the measurement instead of clamping it symmetrically about the free run; the plant low-passes zero-mean noise. An alarm raised within 10 samples (0.5 s at 20 Hz) of an accepted level shift is taken as wideband from its first sample. False (default) = the clamp; with y_reference connected, relative_pass_wideband applies instead"),
+            Variable::real_parameter("relative_rate_limit", vr::RELATIVE_RATE_LIMIT, d.relative_rate_limit, "", "Signal only, once y_reference is connected (non-zero): rate_limit for the difference y_measured - y_reference. Default 4: two robots of 2 m/s each change their difference at up to 4 m/s (README, \"Relative links\"). 0 = no bound").real_range(Some(0.0), None),
+            Variable::boolean_parameter("relative_pass_wideband", vr::RELATIVE_PASS_WIDEBAND, d.relative_pass_wideband, "Signal only, once y_reference is connected (non-zero): pass_wideband for the difference y_measured - y_reference. Default true: on the campaign's links between robots the clamp did harm in noise attacks that passing does not (README, \"Relative links\")"),
             Variable::integer_parameter("trend_window", vr::TREND_WINDOW, d.trend_window as i32, "Signal only: trusted samples whose straight-line slope a free run extrapolates").integer_range(Some(2), Some(100_000)),
             Variable::integer_parameter("level_shift", vr::LEVEL_SHIFT, 0, "Signal only, a jump after which the measurement moves as before: 0 = accept it once the two samples after the jump move as the plant can (the jump's sample and the next pass meanwhile: the end of an undetected ramp is taken at once, so nothing is made worse than without mitigation; a bias passes), 1 = remove it until the measurement returns (biases removed; the end of an undetected ramp is held off too, which makes that run worse)").integer_range(Some(0), Some(1)),
             Variable::integer_parameter("warmup", vr::WARMUP, d.warmup as i32, "Samples before the detector may act").integer_range(Some(0), Some(100_000)),
             Variable::integer_parameter("classifier_steps", vr::CLASSIFIER_STEPS, d.classifier_steps as i32, "Learned forecasters: samples each Stage I classification is spread over (its classifier run in as many parts of about equal arithmetic, one per sample from the one that completes the image); the level found applies from the sample after the last part. 1 = at once, as offline").integer_range(Some(1), Some(6)),
             Variable::real_input("y_measured", vr::Y_MEASURED, 0.0, "", "The measurement as received, possibly compromised; NaN or Inf is treated as an untrusted sample"),
             Variable::real_input("aux_rate", vr::AUX_RATE, 0.0, "", "Rate of the measured quantity from an independent source (per second), used when use_aux_rate"),
-            Variable::real_input("y_reference", vr::Y_REFERENCE, 0.0, "", "A trusted reading that moves with y_measured, e.g. the receiving robot's own position sensor (same axis) where y_measured is a neighbour's position: the mitigation works on y_measured - y_reference, and y_corrected adds it back. 0 (unconnected) = on y_measured itself. Connected, rate_limit bounds the difference's rate (two robots of 2 m/s each: 4; set pass_wideband true too) and aux_rate is the difference's rate. A non-finite value stands for the last finite one (README, \"Relative links\")"),
+            Variable::real_input("y_reference", vr::Y_REFERENCE, 0.0, "", "A trusted reading that moves with y_measured, e.g. the receiving robot's own position sensor (same axis) where y_measured is a neighbour's position: the mitigation works on y_measured - y_reference, and y_corrected adds it back. 0 (unconnected) = on y_measured itself. From its first non-zero value on, the difference is mitigated on relative_rate_limit and relative_pass_wideband instead of rate_limit and pass_wideband, and aux_rate is the difference's rate. A non-finite value stands for the last finite one (README, \"Relative links\")"),
             Variable::real_output("y_corrected", vr::Y_CORRECTED, "", "The corrected measurement: y_measured when trusted, the forecast when not; never NaN").depends_on(signal),
             Variable::real_output("attack_estimate", vr::ATTACK_ESTIMATE, "", "The injected signal removed, y_measured - y_corrected (0 when trusted or for a non-finite input)").depends_on(signal),
             Variable::boolean_output("alarm", vr::ALARM, "True while the measurement is not trusted").depends_on(signal),
@@ -332,6 +337,7 @@ impl FmuModel for FdiMitigation {
             vr::RATE_TOLERANCE => c.rate_tolerance,
             vr::GAIN_BAND => c.gain_band,
             vr::RATE_LIMIT => c.rate_limit,
+            vr::RELATIVE_RATE_LIMIT => c.relative_rate_limit,
             vr::ACCEL_LIMIT => c.accel_limit,
             vr::PACE_FLOOR => c.pace_floor,
             vr::CUSUM_DRIFT => c.cusum_drift,
@@ -366,6 +372,12 @@ impl FmuModel for FdiMitigation {
                     return Err(ModelError::invalid("rate_limit", x, "must be finite and >= 0"));
                 }
                 c.rate_limit = x
+            }
+            vr::RELATIVE_RATE_LIMIT => {
+                if !(x.is_finite() && x >= 0.0) {
+                    return Err(ModelError::invalid("relative_rate_limit", x, "must be finite and >= 0"));
+                }
+                c.relative_rate_limit = x
             }
             vr::RATE_TOLERANCE => {
                 if !(x.is_finite() && x >= 0.0) {
@@ -518,6 +530,7 @@ impl FmuModel for FdiMitigation {
             vr::USE_AUX_RATE => self.cfg.use_aux_rate,
             vr::FOLLOW_AT_PLANT_PACE => self.cfg.follow_at_plant_pace,
             vr::PASS_WIDEBAND => self.cfg.pass_wideband,
+            vr::RELATIVE_PASS_WIDEBAND => self.cfg.relative_pass_wideband,
             _ => self.current.alarm,
         }
     }
@@ -526,6 +539,7 @@ impl FmuModel for FdiMitigation {
         match r {
             vr::FOLLOW_AT_PLANT_PACE => self.cfg.follow_at_plant_pace = x,
             vr::PASS_WIDEBAND => self.cfg.pass_wideband = x,
+            vr::RELATIVE_PASS_WIDEBAND => self.cfg.relative_pass_wideband = x,
             _ => self.cfg.use_aux_rate = x,
         }
         Ok(())
@@ -538,7 +552,7 @@ impl FmuModel for FdiMitigation {
         self.t0 = experiment.start_time;
         self.time = experiment.start_time;
         self.k = 0;
-        self.warned_relative = false;
+        self.said_relative = false;
         self.refresh();
         Ok(())
     }
@@ -548,11 +562,20 @@ impl FmuModel for FdiMitigation {
         let n = fmi_export::samples_until(self.t0, self.k, ts, t + h)?;
         // The inputs are held over the step, and so is the reference they are taken against.
         let r = self.reference();
-        self.warn_of_relative_settings(r, log);
+        self.take_relative_if_connected(r);
         let f = self
             .filter
             .as_mut()
             .ok_or_else(|| ModelError::Failed("not initialised".into()))?;
+        if f.is_relative() && !self.said_relative {
+            self.said_relative = true;
+            log.event(format_args!(
+                "y_reference is connected (t = {}): the difference y_measured - y_reference is mitigated, on relative_rate_limit {} and relative_pass_wideband {}",
+                self.t0 + self.k as f64 * ts,
+                self.cfg.relative_rate_limit,
+                self.cfg.relative_pass_wideband
+            ));
+        }
         for _ in 0..n {
             let e = f.evaluate(self.y - r, self.aux);
             let miscalibrated = f.rate_miscalibrated();
@@ -584,9 +607,9 @@ impl FmuModel for FdiMitigation {
         Ok(())
     }
 
-    /// 4: the held `y_reference`; 3: the gate's state carries the motion since the alarm's
+    /// 5: whether the stream is taken relative to the reference; 4: the held `y_reference`; 3: the gate's state carries the motion since the alarm's
     /// anchor (the gain band); 2: the mitigator's state carries the reckoning test's.
-    const STATE_VERSION: u32 = 4;
+    const STATE_VERSION: u32 = 5;
     type Dynamic = Dynamic;
 
     fn dynamic(&self) -> Option<Dynamic> {
@@ -597,6 +620,7 @@ impl FmuModel for FdiMitigation {
             current: self.current,
             last_alarm: self.last_alarm,
             held_reference: self.held_reference.held().unwrap_or(0.0),
+            relative: f.is_relative(),
             mitigator: f.export_state(),
         })
     }
@@ -623,6 +647,7 @@ impl FmuModel for FdiMitigation {
             .as_mut()
             .ok_or_else(|| ModelError::BadState("not initialised".into()))?;
         f.import_state(&d.mitigator).map_err(ModelError::BadState)?;
+        f.set_relative(d.relative);
         self.t0 = d.t0;
         self.time = d.time;
         self.k = d.k;
@@ -644,20 +669,31 @@ mod tests {
     }
 
     fn initialised() -> FdiMitigation {
+        initialised_on(|_| {})
+    }
+
+    /// Initialised on the defaults as `set` changes them.
+    fn initialised_on(set: impl Fn(&mut FdiMitigation)) -> FdiMitigation {
         let mut m = FdiMitigation::with_models(Err("no models in this test".into()));
+        set(&mut m);
         m.exit_initialization_mode(&Experiment {
             start_time: 0.0,
             stop_time: None,
             tolerance: None,
         })
-        .expect("the defaults initialise");
+        .expect("the settings initialise");
         m
     }
 
     /// One sample per step: sets the inputs (the reference first when given), reads the
     /// outputs, steps.
     fn run(samples: &[(f64, Option<f64>)]) -> Vec<(f64, f64, bool, i32)> {
-        let mut m = initialised();
+        run_on(samples, |_| {})
+    }
+
+    /// [`run`] on the defaults as `set` changes them.
+    fn run_on(samples: &[(f64, Option<f64>)], set: impl Fn(&mut FdiMitigation)) -> Vec<(f64, f64, bool, i32)> {
+        let mut m = initialised_on(set);
         let ts = m.cfg.sample_period;
         samples
             .iter()
@@ -695,9 +731,16 @@ mod tests {
         let relative = run(&(0..n)
             .map(|k| (neighbour(k).0, Some(neighbour(k).1)))
             .collect::<Vec<_>>());
-        let difference = run(&(0..n)
-            .map(|k| (neighbour(k).0 - neighbour(k).1, None))
-            .collect::<Vec<_>>());
+        // Unconnected, the difference itself on the settings a connected reference takes.
+        let difference = run_on(
+            &(0..n)
+                .map(|k| (neighbour(k).0 - neighbour(k).1, None))
+                .collect::<Vec<_>>(),
+            |m| {
+                m.set_real(vr::RATE_LIMIT, 4.0).expect("a rate limit");
+                m.set_boolean(vr::PASS_WIDEBAND, true).expect("pass_wideband");
+            },
+        );
         assert!(relative.iter().any(|o| o.2), "the bias raises the alarm");
         for (k, (a, b)) in relative.iter().zip(&difference).enumerate() {
             let (y, own) = neighbour(k);
@@ -733,28 +776,23 @@ mod tests {
         assert_eq!(a, b);
     }
 
-    /// Collects the warnings logged.
+    /// Collects the events and warnings logged.
     #[derive(Default)]
-    struct Warnings(std::cell::RefCell<Vec<String>>);
-    impl Log for Warnings {
-        fn event(&self, _: std::fmt::Arguments<'_>) {}
-        fn warning(&self, message: std::fmt::Arguments<'_>) {
+    struct Messages(std::cell::RefCell<Vec<String>>);
+    impl Log for Messages {
+        fn event(&self, message: std::fmt::Arguments<'_>) {
             self.0.borrow_mut().push(message.to_string());
+        }
+        fn warning(&self, message: std::fmt::Arguments<'_>) {
+            self.0.borrow_mut().push(format!("warning: {message}"));
         }
     }
 
-    /// The warnings of 100 samples of a neighbour's position, with the reference connected
-    /// or not, on settings `set`.
-    fn warnings_with(connected: bool, set: impl Fn(&mut FdiMitigation)) -> Vec<String> {
-        let mut m = FdiMitigation::with_models(Err("no models in this test".into()));
-        set(&mut m);
-        m.exit_initialization_mode(&Experiment {
-            start_time: 0.0,
-            stop_time: None,
-            tolerance: None,
-        })
-        .expect("the settings initialise");
-        let log = Warnings::default();
+    /// 100 samples of a neighbour's position (no attack), with the reference connected or
+    /// not, on settings `set`: the instance and what it logged about the reference.
+    fn hundred_samples(connected: bool, set: impl Fn(&mut FdiMitigation)) -> (FdiMitigation, Vec<String>) {
+        let mut m = initialised_on(set);
+        let log = Messages::default();
         let ts = m.cfg.sample_period;
         for k in 0..100 {
             let (y, own) = neighbour(k);
@@ -764,31 +802,54 @@ mod tests {
             m.set_real(vr::Y_MEASURED, y).expect("a measurement");
             m.do_step(k as f64 * ts, ts, &log).expect("a step");
         }
-        log.0.into_inner()
+        let said = log
+            .0
+            .into_inner()
+            .into_iter()
+            .filter(|s| s.contains("y_reference"))
+            .collect();
+        (m, said)
     }
 
     #[test]
-    fn a_connected_reference_on_the_default_settings_is_warned_of_once() {
-        let defaults = warnings_with(true, |_| {});
-        assert_eq!(defaults.len(), 1, "{defaults:?}");
+    fn a_connected_reference_takes_the_relative_settings_and_says_so_once() {
+        let (m, said) = hundred_samples(true, |_| {});
+        assert!(m.filter.as_ref().expect("initialised").is_relative());
+        assert_eq!(said.len(), 1, "{said:?}");
         assert!(
-            defaults[0].contains("rate_limit 2 and pass_wideband false"),
+            said[0].contains("relative_rate_limit 4 and relative_pass_wideband true")
+                && !said[0].starts_with("warning"),
             "{}",
-            defaults[0]
+            said[0]
         );
-        let one_wrong = warnings_with(true, |m| m.set_real(vr::RATE_LIMIT, 4.0).expect("a rate limit"));
-        assert_eq!(one_wrong.len(), 1, "pass_wideband is still false");
-        let relative = |m: &mut FdiMitigation| {
-            m.set_real(vr::RATE_LIMIT, 4.0).expect("a rate limit");
-            m.set_boolean(vr::PASS_WIDEBAND, true).expect("pass_wideband");
-        };
-        assert!(warnings_with(true, relative).is_empty());
-        assert!(warnings_with(false, |_| {}).is_empty(), "unconnected");
-        let with_rate = |m: &mut FdiMitigation| m.set_boolean(vr::USE_AUX_RATE, true).expect("use_aux_rate");
-        assert!(
-            warnings_with(true, with_rate).is_empty(),
-            "rate_limit and pass_wideband are signal only"
-        );
+        let (m, said) = hundred_samples(true, |m| {
+            m.set_real(vr::RELATIVE_RATE_LIMIT, 3.0).expect("a relative rate limit");
+            m.set_boolean(vr::RELATIVE_PASS_WIDEBAND, false)
+                .expect("relative_pass_wideband");
+        });
+        assert!(said[0].contains("relative_rate_limit 3 and relative_pass_wideband false"));
+        assert_eq!(m.get_real(vr::RELATIVE_RATE_LIMIT), 3.0);
+        assert!(!m.get_boolean(vr::RELATIVE_PASS_WIDEBAND));
+        let (m, said) = hundred_samples(false, |_| {});
+        assert!(!m.filter.as_ref().expect("initialised").is_relative(), "unconnected");
+        assert!(said.is_empty(), "{said:?}");
+        assert!(initialised().set_real(vr::RELATIVE_RATE_LIMIT, -1.0).is_err());
+        assert!(initialised().set_real(vr::RELATIVE_RATE_LIMIT, f64::NAN).is_err());
+    }
+
+    #[test]
+    fn the_relative_settings_travel_with_the_fmu_state() {
+        let (relative, _) = hundred_samples(true, |_| {});
+        let (plain, _) = hundred_samples(false, |_| {});
+        let mut other = initialised();
+        other
+            .restore(relative.dynamic().expect("initialised"))
+            .expect("the state fits");
+        assert!(other.filter.as_ref().expect("initialised").is_relative());
+        other
+            .restore(plain.dynamic().expect("initialised"))
+            .expect("the state fits");
+        assert!(!other.filter.as_ref().expect("initialised").is_relative());
     }
 
     #[test]

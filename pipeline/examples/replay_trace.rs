@@ -9,13 +9,15 @@
 //! `cargo xtask campaign --trace N FILE --full` writes the trace; then
 //! `cargo run --release -p fdi-pipeline --example replay_trace -- FILE [FROM [TO]]`
 //! (sample indices, default the whole run). Only traces of runs on the default
-//! parameters (`sample_period` 0.05 s, `use_aux_rate` either way; `rate_limit` as a
-//! relative link sets it) are replayed; a relative link's trace (`--relative-links`) is
-//! replayed, and printed, relative to the receiving robot's own reading.
+//! parameters (`sample_period` 0.05 s, `use_aux_rate` either way; the rate limits and the
+//! wideband rules as set) are replayed; a relative link's trace (`--relative-links`) is
+//! replayed, and printed, relative to the receiving robot's own reading, on the settings
+//! FdiMitigation takes for a connected reference (`relative_rate_limit`, by default
+//! [`RELATIVE_RATE_LIMIT`], and `relative_pass_wideband`, by default true).
 
 use std::process::ExitCode;
 
-use fdi_pipeline::estimator::{ArConfig, Mitigator, MitigatorConfig};
+use fdi_pipeline::estimator::{ArConfig, Mitigator, MitigatorConfig, RELATIVE_RATE_LIMIT};
 
 fn series(doc: &serde_json::Value, key: &str) -> Result<Vec<f64>, String> {
     let values = doc[key].as_array().ok_or_else(|| format!("the trace has no `{key}`"))?;
@@ -36,9 +38,8 @@ fn replay(args: &[String]) -> Result<(), String> {
         let default = match name.as_str() {
             "sample_period" => value.as_f64() == Some(0.05),
             "use_aux_rate" => value.is_boolean(),
-            // A relative link's settings (`--relative-links`).
-            "rate_limit" => value.as_f64().is_some_and(|r| r.is_finite() && r >= 0.0),
-            "pass_wideband" => value.is_boolean(),
+            "rate_limit" | "relative_rate_limit" => value.as_f64().is_some_and(|r| r.is_finite() && r >= 0.0),
+            "pass_wideband" | "relative_pass_wideband" => value.is_boolean(),
             _ => false,
         };
         if !default {
@@ -56,7 +57,8 @@ fn replay(args: &[String]) -> Result<(), String> {
     );
     // A relative link: the mitigator saw the measurements less the receiver's own reading
     // (`aux_rate` is recorded as it was given); every column below is relative to it.
-    if doc.get("y_reference").is_some() {
+    let relative = doc.get("y_reference").is_some();
+    if relative {
         let reference = series(&doc, "y_reference")?;
         for ((y, a), r) in y.iter_mut().zip(&mut attacked).zip(&reference) {
             *y -= r;
@@ -65,16 +67,25 @@ fn replay(args: &[String]) -> Result<(), String> {
     }
     let (from, to) = (index(1, 0)?, index(2, attacked.len())?.min(attacked.len()));
     let defaults = MitigatorConfig::default();
+    let (rate_limit, pass_wideband) = if relative {
+        ("relative_rate_limit", "relative_pass_wideband")
+    } else {
+        ("rate_limit", "pass_wideband")
+    };
     let cfg = MitigatorConfig {
         ar: ArConfig { use_aux, ..defaults.ar },
         rate_limit: mitigation
-            .get("rate_limit")
+            .get(rate_limit)
             .and_then(|v| v.as_f64())
-            .unwrap_or(defaults.rate_limit),
+            .unwrap_or(if relative {
+                RELATIVE_RATE_LIMIT
+            } else {
+                defaults.rate_limit
+            }),
         pass_wideband: mitigation
-            .get("pass_wideband")
+            .get(pass_wideband)
             .and_then(|v| v.as_bool())
-            .unwrap_or(defaults.pass_wideband),
+            .unwrap_or(relative || defaults.pass_wideband),
         ..defaults
     };
     let ts = cfg.ar.rate_gain;

@@ -155,8 +155,9 @@ pub struct Settings {
     #[arg(long = "noise-std", value_name = "M")]
     noise_std: Option<f64>,
     /// Wires the links between two robots relative to the receiving robot: its own position
-    /// sensor is FdiMitigation's y_reference (its odometry is taken off aux_rate), at
-    /// rate_limit 4 m/s (two robots at 2 m/s each). The leader's own sensor links stay on
+    /// sensor is FdiMitigation's y_reference (its odometry is taken off aux_rate), which
+    /// then mitigates the difference on relative_rate_limit (4 m/s by default: two robots at
+    /// 2 m/s each) and relative_pass_wideband (true). The leader's own sensor links stay on
     /// the measurement itself.
     #[arg(long = "relative-links")]
     relative_links: bool,
@@ -187,7 +188,7 @@ fn noise_line(options: &Options) -> String {
         format!("Position sensors' noise: {m} m (`--noise-std`), the twins' included.\n\n")
     });
     if options.relative_links {
-        // A `--set` comes after the relative links' own settings and is the one in force.
+        // The last `--set` of a name is the one in force; FdiMitigation's defaults otherwise.
         let set = |wanted: &str| {
             options
                 .mitigation
@@ -196,14 +197,18 @@ fn noise_line(options: &Options) -> String {
                 .find(|&&(name, _)| name == wanted)
                 .map(|&(_, v)| v)
         };
-        let rate_limit = match set("rate_limit") {
+        let d = fdi_models::filter::FilterConfig::default();
+        let rate_limit = match set("relative_rate_limit") {
             Some(Value::Real(r)) => r,
             Some(Value::Int(r)) => f64::from(r),
-            _ => fdi_campaign::RELATIVE_RATE_LIMIT,
+            _ => d.relative_rate_limit,
         };
-        let pass_wideband = !matches!(set("pass_wideband"), Some(Value::Bool(false)));
+        let pass_wideband = match set("relative_pass_wideband") {
+            Some(Value::Bool(b)) => b,
+            _ => d.relative_pass_wideband,
+        };
         s += &format!(
-            "Links between two robots relative to the receiving robot (`--relative-links`): its own position sensor is `y_reference`, `rate_limit` {rate_limit} and `pass_wideband` {pass_wideband} there.\n\n"
+            "Links between two robots relative to the receiving robot (`--relative-links`): its own position sensor is `y_reference`, `relative_rate_limit` {rate_limit} and `relative_pass_wideband` {pass_wideband} there.\n\n"
         );
     }
     s

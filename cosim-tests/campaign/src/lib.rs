@@ -70,15 +70,11 @@ pub struct Options {
     /// ([`cosim::run_oracle`]).
     pub oracle: Option<Oracle>,
     /// The links between two robots wired relative to the receiver (see
-    /// [`cosim::Setup::relative`]), at [`RELATIVE_RATE_LIMIT`] and with `pass_wideband`
-    /// (README, "Relative links"); the leader's own sensor links stay on the measurement
-    /// itself.
+    /// [`cosim::Setup::relative`]), on FdiMitigation's settings for a connected reference
+    /// (`relative_rate_limit`, `relative_pass_wideband`: README, "Relative links"); the
+    /// leader's own sensor links stay on the measurement itself.
     pub relative_links: bool,
 }
-
-/// `rate_limit` on a relative link: two robots each at the plant's top speed
-/// (`wheel_radius * wheel_speed_max` = 2 m/s) change their difference at up to twice it.
-pub const RELATIVE_RATE_LIMIT: f64 = 4.0;
 
 impl Options {
     /// The position sensors' noise of every run [m].
@@ -110,14 +106,10 @@ impl Options {
         self.relative_links && link.link.from != link.link.to
     }
 
-    /// FdiMitigation's parameters on `link`: its defaults, the relative wiring's settings
-    /// where it applies, then the settings (which a setting can override).
+    /// FdiMitigation's parameters on `link`: the link's, then the settings (which override
+    /// them).
     pub fn mitigation_on(&self, link: &LinkCase) -> Vec<(&'static str, Value)> {
         let mut p = mitigation_parameters(link);
-        if self.relative(link) {
-            p.push(("rate_limit", Value::Real(RELATIVE_RATE_LIMIT)));
-            p.push(("pass_wideband", Value::Bool(true)));
-        }
         p.extend(self.mitigation.iter().copied());
         p
     }

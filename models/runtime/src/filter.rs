@@ -141,6 +141,11 @@ pub struct FilterConfig {
     /// Signal only: a wideband alarm passes the measurement
     /// ([`MitigatorConfig::pass_wideband`]).
     pub pass_wideband: bool,
+    /// Per second: `rate_limit` once a stream is taken relative to a reference
+    /// ([`Filter::take_relative`]), the bound of the difference's rate.
+    pub relative_rate_limit: f64,
+    /// `pass_wideband` once a stream is taken relative to a reference.
+    pub relative_pass_wideband: bool,
     pub trend_window: usize,
     pub level_shift: LevelShift,
     pub warmup: usize,
@@ -183,6 +188,8 @@ impl Default for FilterConfig {
             follow_at_plant_pace: d.follow_at_plant_pace,
             pace_floor: d.pace_floor,
             pass_wideband: d.pass_wideband,
+            relative_rate_limit: RELATIVE_RATE_LIMIT,
+            relative_pass_wideband: true,
             trend_window: d.trend_window,
             level_shift: d.level_shift,
             warmup: d.warmup,
@@ -191,25 +198,10 @@ impl Default for FilterConfig {
     }
 }
 
-/// The `rate_limit` a link relative to the receiver takes: two robots of the default plant's
-/// 2 m/s top speed change their difference at up to 4 m/s (README, "Relative links").
-pub const RELATIVE_RATE_LIMIT: f64 = 4.0;
+/// `relative_rate_limit`'s default.
+pub use fdi_pipeline::estimator::RELATIVE_RATE_LIMIT;
 
 impl FilterConfig {
-    /// Signal only, on a link relative to the receiver (a reference connected): why these
-    /// settings are not what such a link takes, `rate_limit` ≥ [`RELATIVE_RATE_LIMIT`] and
-    /// `pass_wideband`. On the campaign's links between robots the defaults there did harm
-    /// where those do none (README, "Relative links"). None with the rate (both settings are
-    /// signal only's) or where they are.
-    pub fn relative_settings_warning(&self) -> Option<String> {
-        (!self.use_aux_rate && (self.rate_limit < RELATIVE_RATE_LIMIT || !self.pass_wideband)).then(|| {
-            format!(
-                "rate_limit {} and pass_wideband {}: a link relative to the receiving robot takes rate_limit {RELATIVE_RATE_LIMIT} (the two robots' top speeds) and pass_wideband true (README, \"Relative links\")",
-                self.rate_limit, self.pass_wideband
-            )
-        })
-    }
-
     /// A bound in seconds as samples (0 = unbounded).
     fn samples_of(&self, seconds: f64) -> usize {
         (seconds / self.sample_period).round().min(1e9) as usize
@@ -233,6 +225,12 @@ impl FilterConfig {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(format!("Expected {name} >= 0, got {v}"));
             }
+        }
+        if !(self.relative_rate_limit.is_finite() && self.relative_rate_limit >= 0.0) {
+            return Err(format!(
+                "Expected relative_rate_limit >= 0, got {}",
+                self.relative_rate_limit
+            ));
         }
         Ok(MitigatorConfig {
             ar: ArConfig {
@@ -409,6 +407,12 @@ impl Reference {
 /// The online pipeline of one measured stream.
 pub struct Filter {
     mitigator: Mitigator,
+    /// `rate_limit` and `pass_wideband`, and `relative_rate_limit` and
+    /// `relative_pass_wideband`, both checked in [`Filter::new`].
+    limits: (f64, bool),
+    relative_limits: (f64, bool),
+    /// The stream is taken relative to a reference ([`Filter::take_relative`]).
+    relative: bool,
 }
 
 impl std::fmt::Debug for Filter {
@@ -441,7 +445,34 @@ impl Filter {
         };
         Ok(Filter {
             mitigator: built.map_err(|e| e.to_string())?,
+            limits: (cfg.rate_limit, cfg.pass_wideband),
+            relative_limits: (cfg.relative_rate_limit, cfg.relative_pass_wideband),
+            relative: false,
         })
+    }
+
+    /// From the next sample on, the stream is a difference `y − r` of two positions (README,
+    /// "Relative links"): signal only, `rate_limit` and `pass_wideband` become
+    /// `relative_rate_limit` and `relative_pass_wideband`. Once is enough; the state is kept.
+    pub fn take_relative(&mut self) {
+        self.set_relative(true);
+    }
+
+    /// Whether the stream is taken relative to a reference from the next sample on (an FMU
+    /// state restored says which).
+    pub fn set_relative(&mut self, relative: bool) {
+        if relative != self.relative {
+            let (rate_limit, pass_wideband) = if relative { self.relative_limits } else { self.limits };
+            // Both checked in `new` (`mitigator_config`): the setter cannot refuse them.
+            if self.mitigator.set_signal_limits(rate_limit, pass_wideband).is_ok() {
+                self.relative = relative;
+            }
+        }
+    }
+
+    /// Whether the stream is taken relative to a reference ([`Filter::take_relative`]).
+    pub fn is_relative(&self) -> bool {
+        self.relative
     }
 
     /// What the sample `y` (with the rate `aux`) gives against the committed state; the
@@ -464,8 +495,10 @@ impl Filter {
     }
 
     /// Evaluates and commits the sample `y` taken relative to the finite reading `r`: the
-    /// filter runs on `y − r`, and the output is back in `y`'s terms ([`Output::relative`]).
+    /// filter runs on `y − r` with the relative settings ([`Filter::take_relative`]), and the
+    /// output is back in `y`'s terms ([`Output::relative`]).
     pub fn step_relative(&mut self, y: f64, r: f64, aux: f64) -> Output {
+        self.take_relative();
         let e = self.mitigator.evaluate(y - r, aux);
         self.mitigator.commit(&e, y - r, aux);
         Output::relative(&e, y, r)
@@ -536,8 +569,14 @@ mod tests {
     #[test]
     fn a_relative_step_is_the_step_on_the_difference_with_the_reference_added_back() {
         let cfg = FilterConfig::default();
+        // The difference itself, on the settings a relative stream takes.
+        let difference = FilterConfig {
+            rate_limit: cfg.relative_rate_limit,
+            pass_wideband: cfg.relative_pass_wideband,
+            ..FilterConfig::default()
+        };
         let (mut on_difference, mut relative) = (
-            Filter::new(&cfg, Err("none")).unwrap(),
+            Filter::new(&difference, Err("none")).unwrap(),
             Filter::new(&cfg, Err("none")).unwrap(),
         );
         let mut corrected = 0;
@@ -564,6 +603,29 @@ mod tests {
             );
         }
         assert!(corrected > 20, "the 1 m oscillation is corrected: {corrected} samples");
+        assert!(relative.is_relative() && !on_difference.is_relative());
+    }
+
+    #[test]
+    fn taking_a_stream_relative_switches_the_signal_limits_and_back() {
+        let cfg = FilterConfig {
+            relative_rate_limit: 3.5,
+            ..FilterConfig::default()
+        };
+        let mut f = Filter::new(&cfg, Err("none")).unwrap();
+        let limits = |f: &Filter| (f.mitigator.config().rate_limit, f.mitigator.config().pass_wideband);
+        assert_eq!(limits(&f), (2.0, false));
+        f.take_relative();
+        assert_eq!(limits(&f), (3.5, true));
+        f.set_relative(false);
+        assert_eq!((limits(&f), f.is_relative()), ((2.0, false), false));
+        let bad = FilterConfig {
+            relative_rate_limit: f64::NAN,
+            ..FilterConfig::default()
+        };
+        assert!(Filter::new(&bad, Err("none"))
+            .unwrap_err()
+            .contains("relative_rate_limit"));
     }
 
     #[test]

@@ -52,6 +52,11 @@ const SHIFT_SAMPLES: usize = 2;
 /// accepted level shift is taken as wideband from its first sample.
 const RESHIFT_SAMPLES: usize = 10;
 
+/// Signal only, a stream that is the difference of two positions (README, "Relative
+/// links"): the `rate_limit` it takes by default, for two robots of the default plant's
+/// 2 m/s top speed, which change their difference at up to 4 m/s.
+pub const RELATIVE_RATE_LIMIT: f64 = 4.0;
+
 /// Committed samples whose mean is the "standing" motion hypothesis of the gate.
 const STANDING_SAMPLES: usize = 3;
 
@@ -576,6 +581,26 @@ impl Mitigator {
 
     pub fn config(&self) -> &MitigatorConfig {
         &self.cfg
+    }
+
+    /// Signal only: `rate_limit` and `pass_wideband` from the next sample on, the signal-only
+    /// twin's too (a stream found to be a difference of two positions: README, "Relative
+    /// links"). The state is kept as it is.
+    ///
+    /// # Errors
+    /// A `rate_limit` that is not finite and ≥ 0; the settings are then left as they were.
+    pub fn set_signal_limits(&mut self, rate_limit: f64, pass_wideband: bool) -> Result<(), ConfigError> {
+        let cfg = MitigatorConfig {
+            rate_limit,
+            pass_wideband,
+            ..self.cfg
+        };
+        cfg.validate()?;
+        if let Some(twin) = self.twin.as_mut() {
+            twin.set_signal_limits(rate_limit, pass_wideband)?;
+        }
+        self.cfg = cfg;
+        Ok(())
     }
 
     pub fn samples(&self) -> u64 {

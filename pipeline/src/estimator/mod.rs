@@ -28,7 +28,7 @@ pub use history::History;
 pub use history::Sample;
 pub use mitigator::{
     ConfigError, DegradedPolicy, Evaluation, LevelShift, Mitigator, MitigatorConfig, MitigatorState, Mode, Status,
-    MAX_ABS_INPUT, MAX_ABS_SCORE, MAX_GAIN_BAND,
+    MAX_ABS_INPUT, MAX_ABS_SCORE, MAX_GAIN_BAND, RELATIVE_RATE_LIMIT,
 };
 pub use rate_check::RateCheck;
 pub use window::{fill_window, ForecastChoice, WindowForecaster};
