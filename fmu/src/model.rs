@@ -364,27 +364,19 @@ impl FmuModel for FdiMitigation {
                 Err(ModelError::invalid(name, x, "must be > 0"))
             }
         };
+        let non_negative = |name: &str| {
+            if x.is_finite() && x >= 0.0 {
+                Ok(x)
+            } else {
+                Err(ModelError::invalid(name, x, "must be finite and >= 0"))
+            }
+        };
         let c = &mut self.cfg;
         match r {
             vr::SAMPLE_PERIOD => c.sample_period = positive("sample_period")?,
-            vr::RATE_LIMIT => {
-                if !(x.is_finite() && x >= 0.0) {
-                    return Err(ModelError::invalid("rate_limit", x, "must be finite and >= 0"));
-                }
-                c.rate_limit = x
-            }
-            vr::RELATIVE_RATE_LIMIT => {
-                if !(x.is_finite() && x >= 0.0) {
-                    return Err(ModelError::invalid("relative_rate_limit", x, "must be finite and >= 0"));
-                }
-                c.relative_rate_limit = x
-            }
-            vr::RATE_TOLERANCE => {
-                if !(x.is_finite() && x >= 0.0) {
-                    return Err(ModelError::invalid("rate_tolerance", x, "must be finite and >= 0"));
-                }
-                c.rate_tolerance = x
-            }
+            vr::RATE_LIMIT => c.rate_limit = non_negative("rate_limit")?,
+            vr::RELATIVE_RATE_LIMIT => c.relative_rate_limit = non_negative("relative_rate_limit")?,
+            vr::RATE_TOLERANCE => c.rate_tolerance = non_negative("rate_tolerance")?,
             vr::GAIN_BAND => {
                 let max = fdi_pipeline::estimator::MAX_GAIN_BAND;
                 if !(x.is_finite() && (0.0..=max).contains(&x)) {
@@ -392,48 +384,12 @@ impl FmuModel for FdiMitigation {
                 }
                 c.gain_band = x
             }
-            vr::RECKON_HORIZON | vr::RECKON_TEST_HORIZON => {
-                let name = if r == vr::RECKON_HORIZON {
-                    "reckon_horizon"
-                } else {
-                    "reckon_test_horizon"
-                };
-                if !(x.is_finite() && x >= 0.0) {
-                    return Err(ModelError::invalid(name, x, "must be finite and >= 0"));
-                }
-                if r == vr::RECKON_HORIZON {
-                    c.reckon_horizon = x
-                } else {
-                    c.reckon_test_horizon = x
-                }
-            }
-            vr::PACE_FLOOR => {
-                if !(x.is_finite() && x >= 0.0) {
-                    return Err(ModelError::invalid("pace_floor", x, "must be finite and >= 0"));
-                }
-                c.pace_floor = x
-            }
-            vr::ACCEL_LIMIT => {
-                if !(x.is_finite() && x >= 0.0) {
-                    return Err(ModelError::invalid("accel_limit", x, "must be finite and >= 0"));
-                }
-                c.accel_limit = x
-            }
-            vr::MAX_MITIGATION | vr::MAX_DEAD_RECKONING => {
-                let name = if r == vr::MAX_MITIGATION {
-                    "max_mitigation"
-                } else {
-                    "max_dead_reckoning"
-                };
-                if !(x.is_finite() && x >= 0.0) {
-                    return Err(ModelError::invalid(name, x, "must be finite and >= 0"));
-                }
-                if r == vr::MAX_MITIGATION {
-                    c.max_mitigation = x
-                } else {
-                    c.max_dead_reckoning = x
-                }
-            }
+            vr::RECKON_HORIZON => c.reckon_horizon = non_negative("reckon_horizon")?,
+            vr::RECKON_TEST_HORIZON => c.reckon_test_horizon = non_negative("reckon_test_horizon")?,
+            vr::PACE_FLOOR => c.pace_floor = non_negative("pace_floor")?,
+            vr::ACCEL_LIMIT => c.accel_limit = non_negative("accel_limit")?,
+            vr::MAX_MITIGATION => c.max_mitigation = non_negative("max_mitigation")?,
+            vr::MAX_DEAD_RECKONING => c.max_dead_reckoning = non_negative("max_dead_reckoning")?,
             vr::CUSUM_DRIFT => c.cusum_drift = positive("cusum_drift")?,
             vr::CUSUM_THRESHOLD => c.cusum_threshold = positive("cusum_threshold")?,
             vr::JUMP_THRESHOLD => c.jump_threshold = positive("jump_threshold")?,
@@ -607,8 +563,9 @@ impl FmuModel for FdiMitigation {
         Ok(())
     }
 
-    /// 5: whether the stream is taken relative to the reference; 4: the held `y_reference`; 3: the gate's state carries the motion since the alarm's
-    /// anchor (the gain band); 2: the mitigator's state carries the reckoning test's.
+    /// 5: whether the stream is taken relative to the reference; 4: the held `y_reference`;
+    /// 3: the gate's state carries the motion since the alarm's anchor (the gain band); 2:
+    /// the mitigator's state carries the reckoning test's.
     const STATE_VERSION: u32 = 5;
     type Dynamic = Dynamic;
 
